@@ -20,7 +20,8 @@ from pathlib import Path
 
 _ROOT = Path(__file__).resolve().parent
 KERNEL_SOURCES = ("model/layout.py", "model/equations.py", "model/system.py", "integrate/common.py",
-                  "integrate/rk4.py", "integrate/dopri5.py", "integrate/peaks.py", "integrate/lanes.py")
+                  "integrate/rk4.py", "integrate/dopri5.py", "integrate/peaks.py", "integrate/lanes.py",
+                  "integrate/generated.py")
 """Every module with Numba kernels or constants they fold, relative to the package."""
 CACHE_DIRS = ("model", "integrate")
 """Packages whose __pycache__ holds the kernels' Numba cache files (*.nbi, *.nbc)."""
@@ -38,6 +39,17 @@ def _digest(root: Path) -> str:
             h.update(rel.encode())
             h.update(p.read_bytes())
     return h.hexdigest()
+
+
+_digests: dict[Path, str] = {}
+
+
+def sources_digest(root: Path = _ROOT) -> str:
+    """The hash of the kernel sources (hex), computed once per process: the generated
+    kernels (integrate/generated.py) are named by it."""
+    if root not in _digests:
+        _digests[root] = _digest(root)
+    return _digests[root]
 
 
 def ensure_consistent(root: Path = _ROOT) -> bool:

@@ -132,7 +132,9 @@ def test_rk4_refuses_a_window_or_output_interval_that_is_not_whole_steps(make_sc
 def test_every_kernel_source_exists_and_every_kernel_module_is_listed():
     missing = [rel for rel in jit_cache.KERNEL_SOURCES if not (PACKAGE / rel).is_file()]
     assert not missing, f"jit_cache.KERNEL_SOURCES lists missing files: {missing}"
-    with_kernels = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py") if "@njit" in p.read_text()}
+    # (the generated kernels under __pycache__ are named by the listed sources' hash, integrate/generated.py)
+    with_kernels = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")
+                    if "__pycache__" not in p.parts and "@njit" in p.read_text()}
     assert with_kernels <= set(jit_cache.KERNEL_SOURCES), with_kernels - set(jit_cache.KERNEL_SOURCES)
 
 

@@ -64,7 +64,7 @@ def test_run_path_compiles_one_version_per_helper():
 
 def test_lanes_path_compiles_one_version_per_helper():
     """The lockstep kernel (integrate/lanes.py) shares the single run's helpers (stage_winds,
-    find_interval, rk4_start, substep_end, _observe, actuator, limit_actuator): with the run
+    find_interval, rk4_start, substep_end, observe, actuator, limit_actuator): with the run
     path above, still one version each."""
     from simcore.integrate.lanes import rk4_peaks_lanes
     from simcore.montecarlo.peaks import lanes_peaks, signal_map
@@ -77,5 +77,5 @@ def test_lanes_path_compiles_one_version_per_helper():
     assert all(f is not None for f in found)
     names = _one_version_each((system._system_kernel, rk4.rk4_integrate, rk4_peaks_lanes))
     for name in ("load_piece", "lanes_system_at", "lanes_stage", "lanes_substep", "lanes_step", "lanes_outputs",
-                 "stage_winds", "substep_end", "_observe", "actuator", "limit_actuator", "station_wind_rate"):
+                 "stage_winds", "substep_end", "observe", "actuator", "limit_actuator", "station_wind_rate"):
         assert name in names, f"{name} is not on the lanes path"

@@ -4,7 +4,9 @@ Default scenario, full model (elastic + slosh), same output grid, all in this pr
 except the start-up times:
   * kernel time of one run (Numba RK4 at the scenario step, preallocated outputs; best of
     20 runs, what the code costs on a quiet core, with the median beside it: on the shared
-    machine the median carries the neighbours' load) and per step;
+    machine the median carries the neighbours' load) and per step: the kernel generated for
+    the case's pattern (integrate/generated.py, compiled first if not cached), which
+    simcore.simulate runs once compiled, alternately with the generic kernel;
   * scipy solve_ivp DOP853 and RK45 at rtol 1e-8 on the plain-NumPy right-hand side
     (simcore.model.reference, restarted at every breakpoint like the kernel) and the kernel's
     RK4 (scenario step and finer) and DOPRI5 (rtol 1e-6 .. 1e-11): wall time and the error of
@@ -26,6 +28,7 @@ Usage: python tools/bench_integrator.py [SCENARIO] [--quick]   (--quick: skip RK
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
@@ -40,6 +43,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import simcore  # noqa: E402
+from simcore.integrate import generated  # noqa: E402
 from simcore.integrate.run import output_grid, simulate  # noqa: E402
 from simcore.model.reference import reference_solve  # noqa: E402
 
@@ -58,6 +62,20 @@ print(t2 - t0, run.kernel_ready_s, t2 - t0 - run.kernel_ready_s)
 """
 # simcore.simulate as users call it: with an empty cache the stepper compiles in a helper
 # process beside the builder (simcore/integrate/warmup.py)
+
+
+@contextlib.contextmanager
+def kernel_mode(mode: str):
+    """Run with $SIMCORE_KERNELS = mode (integrate/generated.py `mode`)."""
+    before = os.environ.get(generated.MODE_ENV)
+    os.environ[generated.MODE_ENV] = mode
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ[generated.MODE_ENV]
+        else:
+            os.environ[generated.MODE_ENV] = before
 
 
 def rel_error(x: np.ndarray, ref: np.ndarray, cols=slice(None)) -> float:
@@ -105,12 +123,20 @@ def main() -> None:
           f"nodes, G {model.system.gq.shape[2]} x {model.system.gq.shape[3]}")
 
     cold, warm = start_times(args.scenario)
+    # the generated kernels of the four cases' patterns (integrate/generated.py), compiled once
+    # and cached: simcore.simulate takes them from then on
+    start = time.perf_counter()
+    compiled = sum(generated.prepare(sc.compile(c), "integrate") for c in simcore.CASES)
+    t_prepare = time.perf_counter() - start
     simulate(model, integ, sc.output_rate_hz)  # load the kernel in this process
-    times = []
-    for _ in range(20):
+    times, generic_times = [], []
+    for _ in range(20):  # alternately: the generated kernel (as simulate runs it) and the generic one
         tr = simulate(model, integ, sc.output_rate_hz)
         times.append(tr.wall_s)
+        with kernel_mode("generic"):
+            generic_times.append(simulate(model, integ, sc.output_rate_hz).wall_s)
     t_kernel, t_kernel_median = float(np.min(times)), float(np.median(times))
+    t_generic, t_generic_median = float(np.min(generic_times)), float(np.median(generic_times))
 
     start = time.perf_counter()
     truth = reference_solve(model, 1e-11, 1e-13, tr.t)
@@ -171,6 +197,9 @@ def main() -> None:
     print(f"kernel, one 20 s elastic_slosh run (RK4)     {t_kernel * 1e3:8.2f} ms   <= {TARGET_RUN_MS:g} ms: "
           f"{verdict(t_kernel * 1e3, TARGET_RUN_MS)}   (best of 20, {t_kernel / n_steps * 1e9:.0f} ns per step; "
           f"median {t_kernel_median * 1e3:.2f} ms)")
+    print(f"  generic kernel (loops over arrays)         {t_generic * 1e3:8.2f} ms   (best of 20, median "
+          f"{t_generic_median * 1e3:.2f} ms; generated / generic {t_kernel / t_generic:.2f}; the four patterns "
+          f"{'compiled' if compiled else 'loaded'} in {t_prepare:.1f} s)")
     for name, wall, best in ratios:
         label = f"ratio to {name.split(' (')[0]}"
         if best is None:

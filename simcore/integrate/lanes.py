@@ -25,7 +25,7 @@ of `rk4._rk4_substep` at ta, ta + hh/2, ta + hh (G at the two new times interpol
 pass), the winds per lane (`common.stage_winds`, gust penetration included), the actuator
 law per lane (`equations.actuator`) and its stops after each (sub)step
 (`equations.limit_actuator`), the outputs of `common.outputs` every out_every steps and the
-running peaks of `peaks._observe`. A step that some lane splits is taken in rounds: each
+running peaks of `peaks.observe`. A step that some lane splits is taken in rounds: each
 round every lane takes its next sub-step, a lane whose step is complete idling (hh = 0,
 x + 0 k = x); the lanes then differ in their stage times and grid pieces, and the
 interpolation takes each lane's own s = t - t_node (the common case, every lane in step,
@@ -44,7 +44,7 @@ import numpy as np
 from numba import njit
 
 from simcore.integrate.common import BLOWUP, NON_FINITE, OK, stage_winds, station_wind_rate
-from simcore.integrate.peaks import EXCEEDED, _observe
+from simcore.integrate.peaks import EXCEEDED, observe
 from simcore.integrate.rk4 import RK4_A, RK4_B, rk4_start, substep_end
 from simcore.model.equations import LEAF, actuator, find_interval, limit_actuator
 from simcore.model.layout import (
@@ -318,8 +318,8 @@ def lanes_outputs(t, ig, iw, x, dx, tg, gp, gpf, hp, eq, rows, wt, wv, nw, layou
 
 
 @njit(**LEAF)
-def lanes_observe(t, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, status, xl, dxl, auxl, s, hit):
-    """`peaks._observe` for every lane still OK (best, val, tim: (L, signals)); a lane whose
+def lanesobserve(t, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, status, xl, dxl, auxl, s, hit):
+    """`peaks.observe` for every lane still OK (best, val, tim: (L, signals)); a lane whose
     bounded signal left its limit gets status EXCEEDED and is frozen. Returns the lanes still OK."""
     nl = status.shape[0]
     n_ok = 0
@@ -331,7 +331,7 @@ def lanes_observe(t, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, sta
             dxl[i] = dx[i, l]
         for a in range(auxl.shape[0]):
             auxl[a] = aux[a, l]
-        if _observe(t, xl, dxl, auxl, ptr, index, coef, ref, lim, best[l], val[l], tim[l], s, hit):
+        if observe(t, xl, dxl, auxl, ptr, index, coef, ref, lim, best[l], val[l], tim[l], s, hit):
             status[l] = EXCEEDED
             freeze(l, x)
         else:
@@ -414,7 +414,7 @@ def rk4_peaks_lanes(tg, gq, hq, eq, rows, wt, wv, nw, bps, layout, params, x0, t
     lanes_outputs(t0, ig, iw, x, dx, tg, gp, gpf, hp, eq, rows, wt, wv, nw, layout, params,
                   gv[ia], gs[ia], es[ia], z, y, aux, w0, beta_c, bdot, tt)
     if first:
-        n_ok = lanes_observe(t0, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, status, xl, dxl, auxl, s, hit)
+        n_ok = lanesobserve(t0, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, status, xl, dxl, auxl, s, hit)
     for k in range(n_steps):
         if n_ok == 0:
             break
@@ -429,7 +429,7 @@ def rk4_peaks_lanes(tg, gq, hq, eq, rows, wt, wv, nw, bps, layout, params, x0, t
             load_piece(hq, jg, ph, hp)
             lanes_outputs(tb, jg, jw, x, dx, tg, gp, gpf, hp, eq, rows, wt, wv, nw, layout, params, gv[ia], gs[ia],
                           es[ia], z, y, aux, w0, beta_c, bdot, tt)
-            n_ok = lanes_observe(tb, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, status, xl, dxl, auxl,
+            n_ok = lanesobserve(tb, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, status, xl, dxl, auxl,
                                  s, hit)
     for i in range(n):
         for l in range(nl):

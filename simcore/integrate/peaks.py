@@ -25,7 +25,7 @@ EXCEEDED = 5
 
 
 @njit(cache=True, nogil=True)
-def _observe(t, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
+def observe(t, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
     """Update the running peaks with the output at time t; True if a bounded signal left its limit."""
     nx = x.shape[0]
     n = ref.shape[0]
@@ -70,7 +70,7 @@ def rk4_peaks(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_st
     ig, iw, ib, eps = rk4_start(tg, wt, bps, t0, h)
     # the output at t0 also leaves the system at t0 in g, e, as the first step needs it
     outputs(t0, ig, iw, x, dx, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux)
-    if first and _observe(t0, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
+    if first and observe(t0, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
         return EXCEEDED, 0, t0
     for k in range(n_steps):
         for i in range(n):
@@ -83,7 +83,7 @@ def rk4_peaks(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_st
             jg = find_interval(tg, tb, ig)
             jw = find_interval(wt, tb, iw)
             outputs(tb, jg, jw, x, dx, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux)
-            if _observe(tb, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
+            if observe(tb, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
                 return EXCEEDED, k + 1, tb
     for i in range(n):
         x_end[i] = x[i]

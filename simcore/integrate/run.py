@@ -15,6 +15,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from simcore import jit_cache
+from simcore.integrate import generated
 from simcore.integrate.common import OK, SINGULAR_MASS, STATUS_TEXT
 from simcore.integrate.dopri5 import dopri5_integrate
 from simcore.integrate.rk4 import rk4_integrate
@@ -139,7 +140,7 @@ def simulate(model: CompiledModel, integ: Integrator, rate_hz: float, x0: np.nda
     rejected = 0
     if integ.method == "rk4":
         status, step, t_fail, calls = _rk4_in_pieces(args, model.t0, integ.step_s, n_out, every, out_t, out_x, out_dx,
-                                                     out_aux, fail_x, progress, start)
+                                                     out_aux, fail_x, progress, start, generated.choose(model, "integrate"))
         nfev = rk4_evaluations(bps, model.t0, model.t1, integ.step_s, n_out, calls)
     else:
         status, step, rejected, t_fail, nfev = dopri5_integrate(*args, model.t0, dt_out, n_out, integ.step_s,
@@ -164,22 +165,30 @@ def rk4_evaluations(bps: np.ndarray, t0: float, t1: float, h: float, n_out: int,
     return 4 * (round((t1 - t0) / h) + int(off_grid.sum())) + n_out + calls - 1
 
 
-def _rk4_in_pieces(args, t0, h, n_out, every, out_t, out_x, out_dx, out_aux, fail_x, progress, start):
+def _rk4_in_pieces(args, t0, h, n_out, every, out_t, out_x, out_dx, out_aux, fail_x, progress, start, gen=None):
     """RK4 over outputs 0..n_out-1 in kernel calls of about CHUNK_STEPS steps (one call for a
     short run). A piece starts from the state at its first output, which the previous piece
-    stored, so the steps and outputs are those of a single call. Returns (status, steps,
-    time s, kernel calls)."""
+    stored, so the steps and outputs are those of a single call. gen: (module, compact table,
+    pattern) of the generated kernel (integrate/generated.py, equal to the generic one bit
+    for bit) or None. Returns (status, steps, time s, kernel calls)."""
     per_piece = max(1, CHUNK_STEPS // every)  # output intervals per call
     *fixed, x0 = args
+    if gen is None:
+        kernel = rk4_integrate
+    else:
+        def kernel(*a):
+            return gen[0].integrate(*a, gen[1])
     a, done, calls = 0, 0, 0
     while a < n_out - 1:
         calls += 1
         b = min(n_out - 1, a + per_piece)
         x_start = x0 if a == 0 else out_x[a].copy()
-        status, step, t_fail = rk4_integrate(*fixed, x_start, t0 + a * every * h, h, (b - a) * every, every,
+        status, step, t_fail = kernel(*fixed, x_start, t0 + a * every * h, h, (b - a) * every, every,
                                              out_t[a:b + 1], out_x[a:b + 1], out_dx[a:b + 1], out_aux[a:b + 1], fail_x)
         if status != OK:
             return status, done + step, t_fail, calls
+        if gen is not None:
+            generated.mark_ready(gen[2], "integrate")
         done += step
         a = b
         if progress is not None and b < n_out - 1:

@@ -21,6 +21,7 @@ import numpy as np
 
 from simcore.analysis.loads import Loads
 from simcore.analysis.peaks import peaks
+from simcore.integrate import generated
 from simcore.integrate.lanes import rk4_peaks_lanes
 from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.rk4 import rk4_integrate
@@ -186,8 +187,24 @@ def _signal_names(results, models) -> dict[str, list[str]]:
 
 
 def kernel_cache_stats() -> dict[str, int]:
-    """Numba cache hits/misses of the RK4 kernels (full and peaks-only) in this process (misses > 0:
-    one was compiled here)."""
-    stats = [k.stats for k in (rk4_integrate, rk4_peaks, rk4_peaks_lanes)]
+    """Numba cache hits/misses of the RK4 kernels (full and peaks-only, generic and generated) in
+    this process (misses > 0: one was compiled here)."""
+    stats = [k.stats for k in (rk4_integrate, rk4_peaks, rk4_peaks_lanes)] + generated.dispatcher_stats()
     return {"cache_hits": int(sum(sum(st.cache_hits.values()) for st in stats)),
             "cache_misses": int(sum(sum(st.cache_misses.values()) for st in stats))}
+
+
+def prepare_kernels(study: Study, say=None) -> int:
+    """Compile (or load) the generated peaks-only kernel of each case pattern of the study in
+    this process before its runs (integrate/generated.py), so that workers and threads load it
+    from Numba's cache; `say(text)` is told before each compilation. Returns how many compiled."""
+    if generated.mode() == "generic":
+        return 0
+    compiled = 0
+    for case, model in base_models(study).items():
+        p = generated.cached_pattern(model)
+        if not generated.is_ready(p, "peaks"):
+            if say is not None:
+                say(f"compiling the peaks-only kernel of case {case} (once per case pattern) ...")
+            compiled += generated.prepare(model, "peaks")
+    return compiled

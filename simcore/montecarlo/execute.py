@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simcore.montecarlo.batch import BatchResult, base_models, run_batch
+from simcore.montecarlo.batch import BatchResult, base_models, prepare_kernels, run_batch
 from simcore.montecarlo.dispersion import parameter_names
 from simcore.montecarlo.lock import StudyLock, StudyLocked  # noqa: F401 - StudyLocked: part of this API
 from simcore.montecarlo.results import (PartStore, components_changed, relative_half_width, result_status,
@@ -537,6 +537,7 @@ def _run_tasks(study, parts, good, total, h5, prov, workers, scheduler, progress
     bar = Progress(total, int(np.count_nonzero(done < total))) if progress else None
     misses = 0
     parts.write_manifest(src)
+    prepare_kernels(study, _say if progress else None)
     own = client is None and not inline
     cluster, interrupted = None, False
     quiet_cancel = contextlib.ExitStack()

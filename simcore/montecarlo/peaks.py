@@ -11,7 +11,8 @@ coefficient dependence). A summary or bounded signal that fails the check (the l
 summary taken from the largest magnitude over the vehicle's stations; a signal scaled by a
 coefficient such as q alpha) keeps its case on the full path, with the reason recorded.
 
-`case_peaks` runs a case through `integrate.peaks.rk4_peaks`: the same steps and output
+`case_peaks` runs a case through `integrate.peaks.rk4_peaks`, or its generated twin for the
+case's pattern (integrate/generated.py, equal bit for bit): the same steps and output
 instants as the full path, so the peaks are the full path's (`analysis.peaks.peaks`) to
 rounding. A run that blows up, leaves the scenario's [limits] or cannot use the kernel
 returns None: the batch reruns it on the full path, which reports it as before.
@@ -32,6 +33,7 @@ import numpy as np
 from simcore import jit_cache
 from simcore.analysis.loads import case_loads, load_signals
 from simcore.analysis.peaks import Peak, summary_names
+from simcore.integrate import generated
 from simcore.integrate.common import OK
 from simcore.integrate.lanes import lane_breakpoints, rk4_peaks_lanes
 from simcore.integrate.peaks import rk4_peaks
@@ -167,12 +169,16 @@ def case_peaks(scenario: Scenario, model: CompiledModel, smap: SignalMap) -> dic
     x = np.array(model.x0, dtype=float)
     x_end, fail_x = np.empty_like(x), np.empty_like(x)
     fixed = (*system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout, model.params)
+    gen = generated.choose(model, "peaks")
+    kernel, extra = (rk4_peaks, ()) if gen is None else (gen[0].peaks, (gen[1],))
     per_piece = max(1, CHUNK_STEPS // every)  # the full path's pieces (integrate.run._rk4_in_pieces)
     h, a = integ.step_s, 0
     while a < n_out - 1:
         b = min(n_out - 1, a + per_piece)
-        status, _, _ = rk4_peaks(*fixed, x, model.t0 + a * every * h, h, (b - a) * every, every, a == 0, smap.ptr,
-                                 smap.index, smap.coef, smap.ref, smap.lim, best, val, tim, x_end, fail_x)
+        status, _, _ = kernel(*fixed, x, model.t0 + a * every * h, h, (b - a) * every, every, a == 0, smap.ptr,
+                              smap.index, smap.coef, smap.ref, smap.lim, best, val, tim, x_end, fail_x, *extra)
+        if gen is not None:
+            generated.mark_ready(gen[2], "peaks")
         if status != OK:
             return None
         x, a = x_end.copy(), b

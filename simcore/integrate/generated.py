@@ -1,0 +1,486 @@
+"""RK4 kernels generated per model pattern: the stage as straight-line code over the nonzeros of G.
+
+The first-order system y = G(t) z, z = [x, w_n], of a compiled case (simcore/model/system.py)
+is sparse (131 of 240 entries of G for elastic_slosh, 22 of 80 for rigid), and its
+*pattern* is fixed by the case: which entries of G are nonzero, which row of y or entry
+of z each row of dx copies, the actuator order, gust penetration, the sizes. For a pattern,
+`kernel_source` writes a Python module whose RK4 sub-step does what `rk4._rk4_substep` does
+with the states, stage slopes and rows of y in local variables, and the product y = G z as
+sums over the nonzero entries only. The sums keep the generic product's order (common.py
+`stage`: pairs of columns, left to right), and a dropped term is an exact zero, so the
+generated kernels equal the generic ones bit for bit (tests/test_generated.py); only the
+work changes: the interpolation runs over the nonzero entries of G (the compact table of
+`compact_table`) and no loop over the 19 states is entered per stage.
+
+The module holds `integrate` (as `rk4.rk4_integrate`, plus the compact table) and `peaks`
+(as `peaks.rk4_peaks`, plus the compact table). It is written once per pattern into the
+kernel directory (`kernel_dir`), named by a hash of the pattern and of the kernel sources
+(`jit_cache`), and imported from there, so Numba's cache, keyed by that file, keeps the
+compiled code across processes. Compiling one costs 2-6 s (the straight-line stage), so a
+single run takes the generated kernel only once it is compiled (`is_ready`), a Monte Carlo
+study compiles it before its runs (`prepare`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+
+from simcore import jit_cache
+from simcore.integrate.rk4 import RK4_B
+from simcore.model.layout import L_ACT, L_NX, L_OACT, L_PEN
+
+DIR_ENV = "SIMCORE_KERNEL_DIR"
+"""Environment variable naming the directory of the generated modules (default: `kernel_dir`)."""
+READY_SUFFIX = ".ready"
+"""A file beside a generated module whose kernels have been compiled into Numba's cache."""
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """What a generated kernel is specialised to: nx states, the actuator's offset oact and
+    order (1, 2), gust penetration pen (0, 1), nz = len(z), nd = rows of G (padded), ne =
+    extras per piece (V and the station offsets), rows (the source of each row of dx and of
+    beta_c: an index of y, or -1 - an index of z, `system.row_sources`) and entries, the
+    nonzero (column j of z, row r of y) of G in the compact table's order."""
+
+    nx: int
+    oact: int
+    order: int
+    pen: int
+    nz: int
+    nd: int
+    ne: int
+    rows: tuple[int, ...]
+    entries: tuple[tuple[int, int], ...]
+
+    @property
+    def name(self) -> str:
+        """The generated module's name: a hash of the pattern and the kernel sources."""
+        h = hashlib.sha256(repr(self).encode())
+        h.update(jit_cache.sources_digest().encode())
+        return "simcore_kernel_" + h.hexdigest()[:20]
+
+
+def nonzero_mask(gq: np.ndarray) -> np.ndarray:
+    """(nz, nd) bool: the entries of G nonzero on some piece (gq: (pieces, 3, nz, nd))."""
+    return np.any(gq != 0.0, axis=(0, 1))
+
+
+def pattern_of(model) -> Pattern:
+    """The pattern of a compiled case (simcore/model/compile.py CompiledModel)."""
+    system = model.system
+    gq = system.gq
+    js, rs = np.nonzero(nonzero_mask(gq))
+    lay = model.layout
+    return Pattern(int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), int(gq.shape[2]),
+                   int(gq.shape[3]), int(system.eq.shape[2]), tuple(int(r) for r in system.rows),
+                   tuple((int(j), int(r)) for j, r in zip(js, rs)))
+
+
+def covers(pattern: Pattern, model) -> bool:
+    """True if `pattern` can run `model`: the same layout, rows and sizes, and every nonzero
+    entry of the model's G among the pattern's entries (a dispersed run of a case has its
+    case's pattern; an entry of the pattern that is zero in the model only adds zeros)."""
+    system = model.system
+    gq = system.gq
+    lay = model.layout
+    same = (pattern.nx, pattern.oact, pattern.order, pattern.pen, pattern.nz, pattern.nd, pattern.ne,
+            pattern.rows) == (int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), gq.shape[2],
+                              gq.shape[3], system.eq.shape[2], tuple(int(r) for r in system.rows))
+    if not same:
+        return False
+    inside = np.zeros((pattern.nz, pattern.nd), dtype=bool)
+    if pattern.entries:
+        js, rs = np.array(pattern.entries).T
+        inside[js, rs] = True
+    return not np.any(nonzero_mask(gq) & ~inside)
+
+
+def compact_table(system, pattern: Pattern) -> np.ndarray:
+    """(pieces, 3, entries): the quadratic pieces of G's nonzero entries, in the pattern's order."""
+    if not pattern.entries:
+        return np.zeros((system.gq.shape[0], 3, 0))
+    js, rs = np.array(pattern.entries).T
+    return np.ascontiguousarray(system.gq[:, :, js, rs])
+
+
+# ---- the module text ------------------------------------------------------------------
+
+_HEAD = """\"\"\"RK4 kernels of one model pattern, written by simcore.integrate.generated (do not edit:
+the file is written anew, under a new name, when the pattern or the kernel sources change).\"\"\"
+
+import numpy as np
+from numba import njit
+
+from simcore.integrate.common import BLOWUP, NON_FINITE, OK, outputs, store_output
+from simcore.integrate.peaks import EXCEEDED, observe
+from simcore.integrate.rk4 import rk4_scratch, rk4_start, substep_end
+from simcore.model.equations import LEAF, actuator, find_interval, limit_actuator, wind_at, wind_interval
+from simcore.model.layout import P_BLIM, P_RLIM, P_TAU, P_WACT, P_ZACT
+
+
+@njit(**LEAF, inline="always")
+def interp(g, gc, ig, s):
+    \"\"\"G's nonzero entries at s (s) into the piece ig of the compact table (common.system_at).\"\"\"
+    for k in range(g.shape[0]):
+        g[k] = gc[ig, 0, k] + s * (gc[ig, 1, k] + s * gc[ig, 2, k])
+
+
+@njit(cache=True, nogil=True)
+def integrate(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_steps, out_every,
+              out_t, out_x, out_dx, out_aux, fail_x, gc):
+    \"\"\"rk4.rk4_integrate (same arguments, then the compact table gc), bit for bit.\"\"\"
+    x = x0.copy()
+    kst, dx, g, e, gb, eb, z, y, aux = rk4_scratch(gq, hq, eq, layout)
+    ga, gbc = np.empty(gc.shape[2]), np.empty(gc.shape[2])
+    ig, iw, ib, eps = rk4_start(tg, wt, bps, t0, h)
+    store_output(np.int64(0), t0, x, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux, dx, out_t,
+                 out_x, out_dx, out_aux, ig, iw)
+    jg = find_interval(tg, t0, ig)  # the piece store_output took
+    interp(ga, gc, jg, t0 - tg[jg])
+    k = np.int64(0)  # not the literal 0: one compiled advance
+    while k < n_steps:
+        k1 = min(n_steps, (k // out_every + 1) * out_every)
+        status, k, tb, ib, ig, iw = advance(k, k1, t0, h, ib, ig, iw, eps, x, fail_x, tg, gc, eq, wt, wv, bps,
+                                            params, ga, e, gbc)
+        if status != OK:
+            return status, k, tb
+        if k % out_every == 0:
+            store_output(k // out_every, tb, x, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux,
+                         dx, out_t, out_x, out_dx, out_aux, ig, iw)
+            jg = find_interval(tg, tb, ig)
+            interp(ga, gc, jg, tb - tg[jg])
+    return OK, n_steps, t0 + n_steps * h
+
+
+@njit(cache=True, nogil=True)
+def peaks(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_steps, out_every, first,
+          ptr, index, coef, ref, lim, best, val, tim, x_end, fail_x, gc):
+    \"\"\"peaks.rk4_peaks (same arguments, then the compact table gc), bit for bit.\"\"\"
+    x = x0.copy()
+    kst, dx, g, e, gb, eb, z, y, aux = rk4_scratch(gq, hq, eq, layout)
+    ga, gbc = np.empty(gc.shape[2]), np.empty(gc.shape[2])
+    s = np.empty(ref.shape[0])
+    hit = np.zeros(ref.shape[0], dtype=np.bool_)
+    ig, iw, ib, eps = rk4_start(tg, wt, bps, t0, h)
+    outputs(t0, ig, iw, x, dx, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux)
+    interp(ga, gc, ig, t0 - tg[ig])
+    if first and observe(t0, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
+        return EXCEEDED, 0, t0
+    k = np.int64(0)  # not the literal 0: one compiled advance
+    while k < n_steps:
+        k1 = min(n_steps, (k // out_every + 1) * out_every)
+        status, k, tb, ib, ig, iw = advance(k, k1, t0, h, ib, ig, iw, eps, x, fail_x, tg, gc, eq, wt, wv, bps,
+                                            params, ga, e, gbc)
+        if status != OK:
+            return status, k, tb
+        if k % out_every == 0:
+            jg = find_interval(tg, tb, ig)
+            jw = find_interval(wt, tb, iw)
+            outputs(tb, jg, jw, x, dx, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux)
+            interp(ga, gc, jg, tb - tg[jg])
+            if observe(tb, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
+                return EXCEEDED, k, tb
+    for i in range(x.shape[0]):
+        x_end[i] = x[i]
+    return OK, n_steps, t0 + n_steps * h
+"""
+
+
+def _winds(p: Pattern, t: str, ext: str) -> list[str]:
+    """The lines of the station winds w{i} at time `t` (common.stage_winds; the extras V and
+    offsets in the locals `ext`v, `ext`o{i})."""
+    if not p.pen:
+        return [f"w0 = wind_at(wt, wv, wind_interval(wt, {t}, iw), {t})"]
+    lines = []
+    for i in range(p.nz - p.nx):
+        lines += [f"ti = {t} - {ext}o{i} / {ext}v", f"w{i} = wind_at(wt, wv, find_interval(wt, ti, iw), ti)"]
+    return lines
+
+
+def _extras(p: Pattern, t: str, g: str, ext: str) -> list[str]:
+    """The lines of common.system_at at time `t` on piece ig: G's nonzero entries into `g`, the
+    extras into locals (`ext`v, `ext`o{i}; only read with gust penetration)."""
+    lines = [f"s = {t} - tg[ig]", f"interp({g}, gc, ig, s)"]
+    if p.pen:
+        lines.append(f"{ext}v = eq[ig, 0, 0] + s * eq[ig, 1, 0]")
+        lines += [f"{ext}o{i} = eq[ig, 0, {1 + i}] + s * eq[ig, 1, {1 + i}]" for i in range(p.ne - 1)]
+    return lines
+
+
+def _stage(p: Pattern, idx: dict[tuple[int, int], int], state: str, slope: str, g: str) -> list[str]:
+    """The lines of one stage (common.stage) from the winds w{i}: y = G z over the nonzero
+    entries in the generic product's order, the rows of dx and the actuator law; the stage
+    state is `state`{i}, the slopes go to `slope`{i}."""
+
+    def zname(j: int) -> str:
+        return f"{state}{j}" if j < p.nx else f"w{j - p.nx}"
+
+    lines = []
+    pairs = [(j, j + 1) for j in range(0, p.nz - 1, 2)] + ([(p.nz - 1,)] if p.nz % 2 else [])
+    for r in sorted({k for k in p.rows if k >= 0}):
+        acc = ""
+        for pair in pairs:
+            terms = [f"{g}[{idx[(j, r)]}] * {zname(j)}" for j in pair if (j, r) in idx]
+            if terms:
+                term = " + ".join(terms)
+                acc = term if not acc else f"{acc} + ({term})"
+        lines.append(f"y{r} = {acc or '0.0'}")
+
+    def source(k: int) -> str:
+        return f"y{k}" if k >= 0 else zname(-1 - k)
+
+    lines += [f"{slope}{r} = {source(p.rows[r])}" for r in range(p.oact)]
+    beta, rate = f"{state}{p.oact}", (f"{state}{p.oact + 1}" if p.order == 2 else "0.0")
+    lines.append(f"{slope}{p.oact}, bdd = actuator(order, {beta}, {rate}, {source(p.rows[p.oact])}, "
+                 "tau, wact, zact, blim, rlim)")
+    if p.order == 2:
+        lines.append(f"{slope}{p.oact + 1} = bdd")
+    return lines
+
+
+def _substep(p: Pattern, idx: dict[tuple[int, int], int]) -> list[str]:
+    """The lines of rk4._rk4_substep from ta over hh on piece ig, wind interval iw; ga and the
+    extras `a` hold the system at ta on entry, at ta + hh after."""
+    n = p.nx
+    lines = _winds(p, "ta", "a")  # stage 1's winds on this step's wind interval
+    lines += _extras(p, "ta + 0.5 * hh", "gb", "b")
+    lines += _stage(p, idx, "x", "k1_", "ga")
+    lines += _extras(p, "ta + 1.0 * hh", "ga", "a")
+    for st, (frac, g, ext) in enumerate((("0.5", "gb", "b"), ("0.5", "gb", "b"), ("1.0", "ga", "a")), start=2):
+        lines += [f"z{i} = x{i} + {frac} * hh * k{st - 1}_{i}" for i in range(n)]
+        lines += _winds(p, f"ta + {frac} * hh", ext)
+        lines += _stage(p, idx, "z", f"k{st}_", g)
+    b = [repr(float(v)) for v in RK4_B]
+    lines += [f"x{i} = x{i} + hh * ({b[0]} * k1_{i} + {b[1]} * k2_{i} + {b[2]} * k3_{i} + {b[3]} * k4_{i})"
+              for i in range(n)]
+    o = p.oact  # rk4 project_limits on the locals
+    rate = f"x{o + 1}" if p.order == 2 else "bdd"
+    lines.append(f"x{o}, {rate} = limit_actuator(order, x{o}, {rate if p.order == 2 else '0.0'}, blim, rlim)")
+    return lines
+
+
+def kernel_source(p: Pattern) -> str:
+    """The text of the generated module of pattern p (see the module docstring)."""
+    idx = {e: k for k, e in enumerate(p.entries)}
+    n = p.nx
+    states = ", ".join(f"x{i}" for i in range(n))
+    ext = ["av"] + [f"ao{i}" for i in range(p.ne - 1)] if p.pen else []
+    body = ["tau, wact, zact = params[P_TAU], params[P_WACT], params[P_ZACT]",
+            "blim, rlim = params[P_BLIM], params[P_RLIM]",
+            f"order = np.int64({p.order})  # not a literal: one compiled actuator for every kernel"]
+    body += [f"x{i} = x[{i}]" for i in range(n)]
+    body += [f"{name} = ea[{k}]" for k, name in enumerate(ext)]
+    body += ["for k in range(k0, k1):",
+             f"    {', '.join(f'fail_x[{i}]' for i in range(n))} = {states}",
+             "    ta = t0 + k * h",
+             "    tb = t0 + (k + 1) * h",
+             "    while True:  # rk4.rk4_step: one sub-step per breakpoint inside the step, then the last",
+             "        te, ib, last = substep_end(ib, bps, tb, eps)",
+             "        tm = 0.5 * (ta + te)",
+             "        ig = find_interval(tg, tm, ig)",
+             "        iw = find_interval(wt, tm, iw)",
+             "        hh = te - ta"]
+    body += ["        " + line for line in _substep(p, idx)]
+    body += ["        if last:", "            break", "        ta = te",
+             "    if not (" + " and ".join(f"abs(x{i}) < BLOWUP" for i in range(n)) + "):"]
+    body += ["        return NON_FINITE, k + 1, tb, ib, ig, iw"]
+    body += [f"x[{i}] = x{i}" for i in range(n)]
+    body += [f"ea[{k}] = {name}" for k, name in enumerate(ext)]
+    body.append("return OK, k1, t0 + k1 * h, ib, ig, iw")
+    sub = ["", "", "@njit(**LEAF)",
+           "def advance(k0, k1, t0, h, ib, ig, iw, eps, x, fail_x, tg, gc, eq, wt, wv, bps, params, ga, ea, gb):",
+           '    """Steps k0..k1-1 of size h (s) from t0 + k0 h (rk4.rk4_step for each), x advanced in place,',
+           "    the states in locals; ga and the extras ea[:ne] hold the system at the first step's start on",
+           "    entry and at the last step's end on return. Returns (status, steps done, time s, breakpoint",
+           '    index, grid piece, wind interval); on a blow-up fail_x holds the last finite state."""']
+    sub += ["    " + line for line in body]
+    return _HEAD + "\n".join(sub) + "\n"
+
+
+# ---- files and imports ----------------------------------------------------------------
+
+def kernel_dir() -> Path:
+    """Where the generated modules live: $SIMCORE_KERNEL_DIR, else beside Numba's cache
+    ($NUMBA_CACHE_DIR/simcore_kernels when set, so an empty Numba cache has no compiled
+    kernels), else the package's integrate/__pycache__/kernels, else the user's cache."""
+    if os.environ.get(DIR_ENV):
+        return Path(os.environ[DIR_ENV])
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"]) / "simcore_kernels"
+    here = Path(__file__).resolve().parent / "__pycache__" / "kernels"
+    try:
+        here.mkdir(parents=True, exist_ok=True)
+        if os.access(here, os.W_OK):
+            return here
+    except OSError:
+        pass
+    return Path.home() / ".cache" / "simcore" / "kernels"
+
+
+_lock = threading.Lock()
+_modules: dict[str, ModuleType] = {}
+
+
+def _write(path: Path, text: str) -> None:
+    """Write `text` to path through a temporary file renamed into place (never half-written);
+    an existing file is left alone (its time stamp keys Numba's cache)."""
+    if path.exists():
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def _remove_stale(folder: Path, digest_tag: str) -> None:
+    """Delete generated modules (and their marks) made from other kernel sources."""
+    for f in folder.glob("simcore_kernel_*"):
+        if f.is_file() and f".{digest_tag}" not in f.name:
+            try:
+                f.unlink()
+            except OSError:
+                pass
+
+
+def module_path(p: Pattern) -> Path:
+    """The generated module file of pattern p (its name ends with the kernel sources' tag)."""
+    return kernel_dir() / f"{p.name}.{jit_cache.sources_digest()[:8]}.py"
+
+
+def kernels(p: Pattern) -> ModuleType:
+    """The generated module of pattern p, written if missing and imported once per process;
+    its functions compile on their first call (or load from Numba's cache)."""
+    with _lock:
+        mod = _modules.get(p.name)
+        if mod is not None:
+            return mod
+        jit_cache.ensure_consistent_once()
+        path = module_path(p)
+        if not path.exists():
+            _remove_stale(path.parent, jit_cache.sources_digest()[:8])
+            _write(path, kernel_source(p))
+        spec = importlib.util.spec_from_file_location(p.name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[p.name] = mod
+        spec.loader.exec_module(mod)
+        _modules[p.name] = mod
+        return mod
+
+
+def is_ready(p: Pattern, kernel: str) -> bool:
+    """True if pattern p's `kernel` ("integrate" or "peaks") has been compiled into Numba's
+    cache (`mark_ready`), so calling it costs a cache load, not a compilation."""
+    if (p.name, kernel) in _ready:
+        return True
+    if _mark(p, kernel).exists():
+        _ready.add((p.name, kernel))
+        return True
+    return False
+
+
+_ready: set[tuple[str, str]] = set()
+
+
+def _mark(p: Pattern, kernel: str) -> Path:
+    path = module_path(p)
+    return path.with_name(f"{path.stem}.{kernel}{READY_SUFFIX}")
+
+
+def mark_ready(p: Pattern, kernel: str) -> None:
+    """Note that pattern p's `kernel` is compiled (after a successful call in this process)."""
+    if (p.name, kernel) in _ready:
+        return
+    _ready.add((p.name, kernel))
+    try:
+        _mark(p, kernel).touch()
+    except OSError:
+        pass
+
+
+MODE_ENV = "SIMCORE_KERNELS"
+"""Which RK4 kernels run: "auto" (default: the generated peaks kernel always, the generated
+full kernel once compiled), "generated" (both always, compiling when needed) or "generic"."""
+MODES = ("auto", "generated", "generic")
+
+
+def mode() -> str:
+    """The kernel choice of $SIMCORE_KERNELS (`MODE_ENV`); ValueError naming it if invalid."""
+    m = os.environ.get(MODE_ENV, "auto").strip().lower() or "auto"
+    if m not in MODES:
+        raise ValueError(f"environment variable {MODE_ENV}={m!r}: expected one of {', '.join(MODES)}")
+    return m
+
+
+_patterns: dict[bytes, Pattern] = {}
+
+
+def cached_pattern(model) -> Pattern:
+    """`pattern_of(model)`, remembered by the model's layout, rows, sizes and nonzero entries
+    (a dispersed run finds its case's pattern without rebuilding it)."""
+    system = model.system
+    key = b"|".join((model.layout.tobytes(), system.rows.tobytes(), repr(system.gq.shape[1:]).encode(),
+                     repr(system.eq.shape[1:]).encode(), np.packbits(nonzero_mask(system.gq)).tobytes()))
+    p = _patterns.get(key)
+    if p is None:
+        p = _patterns[key] = pattern_of(model)
+        if len(_patterns) > 256:
+            del _patterns[next(iter(_patterns))]
+    return p
+
+
+def choose(model, kernel: str):
+    """(generated module, compact table, pattern) to run `kernel` ("integrate" or "peaks") of
+    `model` with, or None for the generic kernel (`mode`; "auto" takes the generated
+    "integrate" only when `is_ready`)."""
+    m = mode()
+    if m == "generic":
+        return None
+    p = cached_pattern(model)
+    if m == "auto" and kernel == "integrate" and not is_ready(p, kernel):
+        return None
+    return kernels(p), compact_table(model.system, p), p
+
+
+def prepare(model, kernel: str = "integrate") -> bool:
+    """Compile (or load) pattern's `kernel` of `model` now, by running it over the first
+    step; True if it compiled here (it was not in Numba's cache). For notebooks and
+    studies: afterwards single runs of the pattern take the generated kernel."""
+    from simcore.model.layout import A_SIZE
+
+    p = cached_pattern(model)
+    mod = kernels(p)
+    fn = getattr(mod, kernel)
+    before = sum(fn.stats.cache_misses.values())
+    gc = compact_table(model.system, p)
+    system = model.system
+    fixed = (*system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout,
+             model.params, np.array(model.x0, dtype=float), model.t0, 1e-3, 1, 1)
+    nx = model.n_states
+    fail = np.zeros(nx)
+    if kernel == "integrate":
+        fn(*fixed, np.zeros(2), np.zeros((2, nx)), np.zeros((2, nx)), np.zeros((2, A_SIZE)), fail, gc)
+    else:
+        one = np.zeros(1, dtype=np.int64)
+        fn(*fixed, True, np.zeros(2, dtype=np.int64), one, np.zeros(1), one, np.full(1, np.inf), np.full(1, -1.0),
+           np.zeros(1), np.zeros(1), np.zeros(nx), fail, gc)
+    mark_ready(p, kernel)
+    return sum(fn.stats.cache_misses.values()) > before
+
+
+def dispatcher_stats() -> list:
+    """The Numba cache statistics of the generated kernels imported in this process."""
+    with _lock:
+        mods = list(_modules.values())
+    return [getattr(m, k).stats for m in mods for k in ("integrate", "peaks")]

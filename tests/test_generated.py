@@ -1,0 +1,154 @@
+"""The kernels generated per model pattern (simcore/integrate/generated.py) equal the generic
+RK4 kernels bit for bit: outputs of a full run, running peaks of a peaks-only run, the
+status, step and last finite state of a blow-up; for gust penetration, a second-order
+actuator with active limits, a command delay, and the sparse patterns of the bundled cases."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import simcore
+from simcore.integrate import generated
+from simcore.integrate.common import NON_FINITE, OK
+from simcore.integrate.peaks import rk4_peaks
+from simcore.integrate.rk4 import rk4_integrate
+from simcore.model.delay import with_command_delay
+from simcore.model.layout import A_SIZE
+
+
+def _full(model, kernel, h, n_steps, every, x0=None):
+    """(status tuple, t, x, dx, aux, fail_x) of one kernel call over n_steps of h (s)."""
+    n_out = n_steps // every + 1
+    nx = model.n_states
+    outs = (np.zeros(n_out), np.zeros((n_out, nx)), np.zeros((n_out, nx)), np.zeros((n_out, A_SIZE)), np.zeros(nx))
+    x0 = np.array(model.x0 if x0 is None else x0, dtype=float)
+    args = (*model.system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout,
+            model.params, x0, model.t0, h, n_steps, every, *outs)
+    if kernel == "generic":
+        status = rk4_integrate(*args)
+    else:
+        p = generated.pattern_of(model)
+        status = generated.kernels(p).integrate(*args, generated.compact_table(model.system, p))
+    return (status, *outs)
+
+
+def _assert_same_run(model, h=1e-3, n_steps=None, every=10, x0=None):
+    n_steps = n_steps or int(round((model.t1 - model.t0) / h))
+    a = _full(model, "generic", h, n_steps, every, x0)
+    b = _full(model, "generated", h, n_steps, every, x0)
+    assert a[0] == b[0]
+    for u, v in zip(a[1:5], b[1:5]):
+        np.testing.assert_array_equal(u, v)  # bit for bit (== also holds across a signed zero)
+    return a
+
+
+@pytest.fixture(scope="module")
+def bundled():
+    return simcore.load("sp106_maxq_gust")
+
+
+@pytest.mark.parametrize("case", ["rigid", "elastic_slosh"])
+def test_generated_run_equals_the_generic_kernel_bit_for_bit(bundled, case):
+    model = bundled.compile(case)
+    p = generated.pattern_of(model)
+    assert len(p.entries) < p.nz * p.nd  # a sparse pattern: the kernel skips the zeros of G
+    status, t, x, *_ = _assert_same_run(model)
+    assert status[0] == OK and np.max(np.abs(x)) > 0.0
+
+
+def test_generated_kernel_with_penetration_second_order_actuator_and_delay(make_scenario):
+    def edit(s):
+        s["wind"]["gust_penetration"] = True
+        s["actuator"] = {"order": 2, "frequency_hz": 8.0, "damping_ratio": 0.6, "deflection_limit_deg": 0.5,
+                         "rate_limit_deg_s": 2.0}
+
+    sc = make_scenario(edit_scenario=edit)
+    model = with_command_delay(sc.compile("rigid"), 0.02, 2)
+    p = generated.pattern_of(model)
+    assert p.pen == 1 and p.order == 2 and p.nz - p.nx > 1  # station winds, each with its delay
+    status, t, x, dx, aux, _ = _assert_same_run(model, h=sc.integrator.step_s, every=5)
+    assert status[0] == OK
+    beta = x[:, p.oact]
+    lim = np.deg2rad(0.5)
+    assert np.max(np.abs(beta)) == pytest.approx(lim, rel=1e-12)  # the deflection stop is reached and held
+
+
+def test_generated_blow_up_stops_at_the_same_step_with_the_same_last_state(bundled):
+    model = bundled.compile("rigid")
+    # a step far beyond RK4's stability bound for the fast sensor modes: the state explodes
+    a = _full(model, "generic", 0.05, 400, 1, x0=np.full(model.n_states, 1e-3))
+    b = _full(model, "generated", 0.05, 400, 1, x0=np.full(model.n_states, 1e-3))
+    assert a[0][0] == NON_FINITE and a[0] == b[0]
+    np.testing.assert_array_equal(a[5], b[5])  # fail_x: the last finite state
+    assert np.all(np.isfinite(a[5])) and np.max(np.abs(a[5])) > 1e3
+
+
+def test_generated_peaks_equal_the_generic_peaks_only_kernel(bundled):
+    model = bundled.compile("elastic_slosh")
+    nx = model.n_states
+    # signals: a state, a derivative, an aux entry, a sum; the fourth taken at the first's peak
+    ptr = np.array([0, 1, 2, 3, 5], dtype=np.int64)
+    index = np.array([0, nx + 3, 2 * nx + 1, 1, 2 * nx], dtype=np.int64)
+    coef = np.array([1.0, 2.0, -1.0, 0.5, 0.25])
+    ref = np.array([0, 1, 2, 0], dtype=np.int64)
+    lim = np.full(4, np.inf)
+    found = []
+    for kernel in ("generic", "generated"):
+        best, val, tim = np.full(4, -1.0), np.full(4, np.nan), np.full(4, np.nan)
+        x_end, fail = np.zeros(nx), np.zeros(nx)
+        args = (*model.system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout,
+                model.params, np.array(model.x0, dtype=float), model.t0, 1e-3, 20000, 10, True, ptr, index, coef, ref,
+                lim, best, val, tim, x_end, fail)
+        if kernel == "generic":
+            status = rk4_peaks(*args)
+        else:
+            p = generated.pattern_of(model)
+            status = generated.kernels(p).peaks(*args, generated.compact_table(model.system, p))
+        found.append((status, best, val, tim, x_end))
+    assert found[0][0] == found[1][0] == (OK, 20000, pytest.approx(model.t1))
+    for u, v in zip(found[0][1:], found[1][1:]):
+        np.testing.assert_array_equal(u, v)
+    assert np.all(found[0][1][:3] > 0.0) and np.all(np.isfinite(found[0][2]))  # each signal observed
+
+
+def test_a_dispersed_model_is_covered_by_its_case_pattern(bundled):
+    base = bundled.compile("elastic")
+    p = generated.pattern_of(base)
+    scaled = base.replace(table=base.table * 1.1)
+    assert generated.covers(p, scaled)
+    assert generated.cached_pattern(scaled) == p
+    assert not generated.covers(p, bundled.compile("rigid"))  # another layout
+
+
+def test_the_generated_module_is_named_by_pattern_and_written_once(bundled, tmp_path, monkeypatch):
+    monkeypatch.setenv(generated.DIR_ENV, str(tmp_path))
+    a = generated.pattern_of(bundled.compile("rigid"))
+    b = generated.pattern_of(bundled.compile("elastic"))
+    assert a.name != b.name
+    path = generated.module_path(a)
+    assert path.parent == tmp_path
+    generated._write(path, generated.kernel_source(a))
+    stamp = path.stat().st_mtime_ns
+    generated._write(path, "changed")  # an existing module is never rewritten (its stamp keys Numba's cache)
+    assert path.stat().st_mtime_ns == stamp and "def advance" in path.read_text()
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_kernel_mode_is_checked(monkeypatch):
+    monkeypatch.setenv(generated.MODE_ENV, "fast")
+    with pytest.raises(ValueError, match="SIMCORE_KERNELS='fast'"):
+        generated.mode()
+    monkeypatch.setenv(generated.MODE_ENV, "generic")
+    assert generated.choose(simcore.load("sp106_maxq_gust").compile("rigid"), "peaks") is None
+
+
+def test_generated_kernels_share_the_generic_helpers_one_version_each(bundled):
+    from test_kernel_signatures import _one_version_each
+
+    model = bundled.compile("rigid")
+    _assert_same_run(model, n_steps=200)
+    mod = generated.kernels(generated.pattern_of(model))
+    names = _one_version_each((rk4_integrate, mod.integrate))
+    for name in ("advance", "actuator", "limit_actuator", "find_interval", "wind_interval", "substep_end", "outputs"):
+        assert name in names, f"{name} is not on the generated run path"
