@@ -34,3 +34,12 @@ def make_scenario(tmp_path):
         return simcore.load(write_case(d, v, s))
 
     return make
+
+
+@pytest.fixture(autouse=True)
+def _kernel_choice(request, monkeypatch):
+    """Tests run the generic RK4 kernels unless marked `generated_kernels`: the generated ones
+    (simcore/integrate/generated.py) equal them bit for bit (tests/test_generated.py), and each
+    model pattern they meet would cost a compilation of several seconds."""
+    if request.node.get_closest_marker("generated_kernels") is None:
+        monkeypatch.setenv("SIMCORE_KERNELS", "generic")

@@ -9,12 +9,17 @@ import numpy as np
 import pytest
 
 import simcore
+from builders import study_dict, write_case, write_study
 from simcore.integrate import generated
 from simcore.integrate.common import NON_FINITE, OK
 from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.rk4 import rk4_integrate
 from simcore.model.delay import with_command_delay
 from simcore.model.layout import A_SIZE
+from simcore.montecarlo.batch import base_models, run_batch
+from simcore.montecarlo.study import load_study
+
+pytestmark = pytest.mark.generated_kernels
 
 
 def _full(model, kernel, h, n_steps, every, x0=None):
@@ -48,12 +53,20 @@ def bundled():
     return simcore.load("sp106_maxq_gust")
 
 
-@pytest.mark.parametrize("case", ["rigid", "elastic_slosh"])
-def test_generated_run_equals_the_generic_kernel_bit_for_bit(bundled, case):
-    model = bundled.compile(case)
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    """The synthetic scenario of tests/builders.py (its cases' patterns are those of the
+    synthetic Monte Carlo studies: compiled once for both)."""
+    return simcore.load(write_case(tmp_path_factory.mktemp("synthetic")))
+
+
+@pytest.mark.parametrize("where, case", [("bundled", "elastic_slosh"), ("synthetic", "rigid_slosh")])
+def test_generated_run_equals_the_generic_kernel_bit_for_bit(request, where, case):
+    sc = request.getfixturevalue(where)
+    model = sc.compile(case)
     p = generated.pattern_of(model)
     assert len(p.entries) < p.nz * p.nd  # a sparse pattern: the kernel skips the zeros of G
-    status, t, x, *_ = _assert_same_run(model)
+    status, t, x, *_ = _assert_same_run(model, h=sc.integrator.step_s)
     assert status[0] == OK and np.max(np.abs(x)) > 0.0
 
 
@@ -74,8 +87,8 @@ def test_generated_kernel_with_penetration_second_order_actuator_and_delay(make_
     assert np.max(np.abs(beta)) == pytest.approx(lim, rel=1e-12)  # the deflection stop is reached and held
 
 
-def test_generated_blow_up_stops_at_the_same_step_with_the_same_last_state(bundled):
-    model = bundled.compile("rigid")
+def test_generated_blow_up_stops_at_the_same_step_with_the_same_last_state(synthetic):
+    model = synthetic.compile("rigid_slosh")
     # a step far beyond RK4's stability bound for the fast sensor modes: the state explodes
     a = _full(model, "generic", 0.05, 400, 1, x0=np.full(model.n_states, 1e-3))
     b = _full(model, "generated", 0.05, 400, 1, x0=np.full(model.n_states, 1e-3))
@@ -143,12 +156,29 @@ def test_kernel_mode_is_checked(monkeypatch):
     assert generated.choose(simcore.load("sp106_maxq_gust").compile("rigid"), "peaks") is None
 
 
-def test_generated_kernels_share_the_generic_helpers_one_version_each(bundled):
+def test_generated_kernels_share_the_generic_helpers_one_version_each(synthetic):
     from test_kernel_signatures import _one_version_each
 
-    model = bundled.compile("rigid")
-    _assert_same_run(model, n_steps=200)
+    model = synthetic.compile("rigid_slosh")
+    _assert_same_run(model, h=synthetic.integrator.step_s, n_steps=200)
     mod = generated.kernels(generated.pattern_of(model))
     names = _one_version_each((rk4_integrate, mod.integrate))
     for name in ("advance", "actuator", "limit_actuator", "find_interval", "wind_interval", "substep_end", "outputs"):
         assert name in names, f"{name} is not on the generated run path"
+
+
+def test_a_study_batch_is_the_same_with_either_kernel(tmp_path, monkeypatch):
+    study = load_study(write_study(tmp_path, study_dict(runs=4)))
+    found = {}
+    for mode in ("generic", "auto"):  # auto: the peaks-only runs take the generated kernel
+        monkeypatch.setenv(generated.MODE_ENV, mode)
+        found[mode] = run_batch(study, [0, 2, 3], threads=2)
+    a, b = found["generic"], found["auto"]
+    assert not a.failed.any() and a.peaks.keys() == b.peaks.keys()
+    for case in a.peaks:
+        for name, (v, t) in a.peaks[case].items():
+            np.testing.assert_array_equal(v, b.peaks[case][name][0])
+            np.testing.assert_array_equal(t, b.peaks[case][name][1])
+    stats = b.kernel_cache  # the generated kernels were imported and ran
+    assert stats["cache_hits"] + stats["cache_misses"] > 0
+    assert any(generated.is_ready(generated.cached_pattern(m), "peaks") for m in base_models(study).values())

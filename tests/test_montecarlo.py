@@ -35,6 +35,7 @@ def _wide_limits():
     return s
 
 
+@pytest.mark.generated_kernels  # the study compiles its cases' kernels first; the worker loads them
 def test_peak_statistics_scale_with_the_gust_through_the_whole_pipeline(tmp_path):
     study = load_study(write_study(tmp_path, _gust_only(study_dict(runs=12)), _wide_limits()))
     out = run_study(study, tmp_path / "out", workers=1, progress=False)

@@ -197,34 +197,36 @@ def peaks(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_steps,
 """
 
 
-def _winds(p: Pattern, t: str, ext: str) -> list[str]:
-    """The lines of the station winds w{i} at time `t` (common.stage_winds; the extras V and
-    offsets in the locals `ext`v, `ext`o{i})."""
+def _winds(p: Pattern, t: str, ext: str, tag: int) -> list[str]:
+    """The lines of the station winds w{i}_{tag} at time `t` (common.stage_winds; the extras V
+    and offsets in the locals `ext`v, `ext`o{i}). Every stage names its own locals (`tag`):
+    a name assigned once is cheap for Numba's typing, one reassigned per stage is not."""
     if not p.pen:
-        return [f"w0 = wind_at(wt, wv, wind_interval(wt, {t}, iw), {t})"]
+        return [f"w0_{tag} = wind_at(wt, wv, wind_interval(wt, {t}, iw), {t})"]
     lines = []
     for i in range(p.nz - p.nx):
-        lines += [f"ti = {t} - {ext}o{i} / {ext}v", f"w{i} = wind_at(wt, wv, find_interval(wt, ti, iw), ti)"]
+        lines += [f"ti{i}_{tag} = {t} - {ext}o{i} / {ext}v",
+                  f"w{i}_{tag} = wind_at(wt, wv, find_interval(wt, ti{i}_{tag}, iw), ti{i}_{tag})"]
     return lines
 
 
-def _extras(p: Pattern, t: str, g: str, ext: str) -> list[str]:
+def _extras(p: Pattern, t: str, g: str, ext: str, tag: int) -> list[str]:
     """The lines of common.system_at at time `t` on piece ig: G's nonzero entries into `g`, the
     extras into locals (`ext`v, `ext`o{i}; only read with gust penetration)."""
-    lines = [f"s = {t} - tg[ig]", f"interp({g}, gc, ig, s)"]
+    lines = [f"s_{tag} = {t} - tg[ig]", f"interp({g}, gc, ig, s_{tag})"]
     if p.pen:
-        lines.append(f"{ext}v = eq[ig, 0, 0] + s * eq[ig, 1, 0]")
-        lines += [f"{ext}o{i} = eq[ig, 0, {1 + i}] + s * eq[ig, 1, {1 + i}]" for i in range(p.ne - 1)]
+        lines.append(f"{ext}v = eq[ig, 0, 0] + s_{tag} * eq[ig, 1, 0]")
+        lines += [f"{ext}o{i} = eq[ig, 0, {1 + i}] + s_{tag} * eq[ig, 1, {1 + i}]" for i in range(p.ne - 1)]
     return lines
 
 
-def _stage(p: Pattern, idx: dict[tuple[int, int], int], state: str, slope: str, g: str) -> list[str]:
-    """The lines of one stage (common.stage) from the winds w{i}: y = G z over the nonzero
-    entries in the generic product's order, the rows of dx and the actuator law; the stage
-    state is `state`{i}, the slopes go to `slope`{i}."""
+def _stage(p: Pattern, idx: dict[tuple[int, int], int], state: str, tag: int, g: str) -> list[str]:
+    """The lines of stage `tag` (1..4, common.stage) from the winds w{i}_{tag}: y = G z over the
+    nonzero entries in the generic product's order, the rows of dx and the actuator law; the
+    stage state is `state`.format(i), the slopes go to k{tag}_{i}."""
 
     def zname(j: int) -> str:
-        return f"{state}{j}" if j < p.nx else f"w{j - p.nx}"
+        return state.format(j) if j < p.nx else f"w{j - p.nx}_{tag}"
 
     lines = []
     pairs = [(j, j + 1) for j in range(0, p.nz - 1, 2)] + ([(p.nz - 1,)] if p.nz % 2 else [])
@@ -235,17 +237,17 @@ def _stage(p: Pattern, idx: dict[tuple[int, int], int], state: str, slope: str, 
             if terms:
                 term = " + ".join(terms)
                 acc = term if not acc else f"{acc} + ({term})"
-        lines.append(f"y{r} = {acc or '0.0'}")
+        lines.append(f"y{r}_{tag} = {acc or '0.0'}")
 
     def source(k: int) -> str:
-        return f"y{k}" if k >= 0 else zname(-1 - k)
+        return f"y{k}_{tag}" if k >= 0 else zname(-1 - k)
 
+    slope = f"k{tag}_"
     lines += [f"{slope}{r} = {source(p.rows[r])}" for r in range(p.oact)]
-    beta, rate = f"{state}{p.oact}", (f"{state}{p.oact + 1}" if p.order == 2 else "0.0")
-    lines.append(f"{slope}{p.oact}, bdd = actuator(order, {beta}, {rate}, {source(p.rows[p.oact])}, "
+    beta, rate = zname(p.oact), (zname(p.oact + 1) if p.order == 2 else "0.0")
+    second = f"{slope}{p.oact + 1}" if p.order == 2 else f"unused_{tag}"
+    lines.append(f"{slope}{p.oact}, {second} = actuator(order, {beta}, {rate}, {source(p.rows[p.oact])}, "
                  "tau, wact, zact, blim, rlim)")
-    if p.order == 2:
-        lines.append(f"{slope}{p.oact + 1} = bdd")
     return lines
 
 
@@ -253,20 +255,23 @@ def _substep(p: Pattern, idx: dict[tuple[int, int], int]) -> list[str]:
     """The lines of rk4._rk4_substep from ta over hh on piece ig, wind interval iw; ga and the
     extras `a` hold the system at ta on entry, at ta + hh after."""
     n = p.nx
-    lines = _winds(p, "ta", "a")  # stage 1's winds on this step's wind interval
-    lines += _extras(p, "ta + 0.5 * hh", "gb", "b")
-    lines += _stage(p, idx, "x", "k1_", "ga")
-    lines += _extras(p, "ta + 1.0 * hh", "ga", "a")
+    lines = _winds(p, "ta", "a", 1)  # stage 1's winds on this step's wind interval
+    lines += _extras(p, "ta + 0.5 * hh", "gb", "b", 2)
+    lines += _stage(p, idx, "x{}", 1, "ga")
+    lines += _extras(p, "ta + 1.0 * hh", "ga", "a", 4)
     for st, (frac, g, ext) in enumerate((("0.5", "gb", "b"), ("0.5", "gb", "b"), ("1.0", "ga", "a")), start=2):
-        lines += [f"z{i} = x{i} + {frac} * hh * k{st - 1}_{i}" for i in range(n)]
-        lines += _winds(p, f"ta + {frac} * hh", ext)
-        lines += _stage(p, idx, "z", f"k{st}_", g)
+        lines += [f"z{i}_{st} = x{i} + {frac} * hh * k{st - 1}_{i}" for i in range(n)]
+        lines += _winds(p, f"ta + {frac} * hh", ext, st)
+        lines += _stage(p, idx, "z{}_" + str(st), st, g)
     b = [repr(float(v)) for v in RK4_B]
-    lines += [f"x{i} = x{i} + hh * ({b[0]} * k1_{i} + {b[1]} * k2_{i} + {b[2]} * k3_{i} + {b[3]} * k4_{i})"
-              for i in range(n)]
-    o = p.oact  # rk4 project_limits on the locals
-    rate = f"x{o + 1}" if p.order == 2 else "bdd"
-    lines.append(f"x{o}, {rate} = limit_actuator(order, x{o}, {rate if p.order == 2 else '0.0'}, blim, rlim)")
+    o = p.oact
+    lines += [f"{'xs' if i in (o, o + 1) and (i == o or p.order == 2) else 'x'}{i} = x{i} + hh * ({b[0]} * k1_{i} + "
+              f"{b[1]} * k2_{i} + {b[2]} * k3_{i} + {b[3]} * k4_{i})" for i in range(n)]
+    # rk4 project_limits on the locals
+    if p.order == 2:
+        lines.append(f"x{o}, x{o + 1} = limit_actuator(order, xs{o}, xs{o + 1}, blim, rlim)")
+    else:
+        lines.append(f"x{o}, unused_0 = limit_actuator(order, xs{o}, 0.0, blim, rlim)")
     return lines
 
 
@@ -281,8 +286,9 @@ def kernel_source(p: Pattern) -> str:
             f"order = np.int64({p.order})  # not a literal: one compiled actuator for every kernel"]
     body += [f"x{i} = x[{i}]" for i in range(n)]
     body += [f"{name} = ea[{k}]" for k, name in enumerate(ext)]
-    body += ["for k in range(k0, k1):",
-             f"    {', '.join(f'fail_x[{i}]' for i in range(n))} = {states}",
+    body += ["for k in range(k0, k1):"]
+    body += [f"    fail_x[{i}] = x{i}" for i in range(n)]
+    body += [
              "    ta = t0 + k * h",
              "    tb = t0 + (k + 1) * h",
              "    while True:  # rk4.rk4_step: one sub-step per breakpoint inside the step, then the last",
