@@ -34,7 +34,7 @@ def _full(model, kernel, h, n_steps, every, x0=None):
         status = rk4_integrate(*args)
     else:
         p = generated.pattern_of(model)
-        status = generated.kernels(p).integrate(*args, generated.compact_table(model.system, p))
+        status = generated.kernels(p).integrate(*args, *generated.compact_tables(model.system, p))
     return (status, *outs)
 
 
@@ -117,7 +117,7 @@ def test_generated_peaks_equal_the_generic_peaks_only_kernel(bundled):
             status = rk4_peaks(*args)
         else:
             p = generated.pattern_of(model)
-            status = generated.kernels(p).peaks(*args, generated.compact_table(model.system, p))
+            status = generated.kernels(p).peaks(*args, *generated.compact_tables(model.system, p))
         found.append((status, best, val, tim, x_end))
     assert found[0][0] == found[1][0] == (OK, 20000, pytest.approx(model.t1))
     for u, v in zip(found[0][1:], found[1][1:]):

@@ -1,24 +1,28 @@
 """RK4 kernels generated per model pattern: the stage as straight-line code over the nonzeros of G.
 
 The first-order system y = G(t) z, z = [x, w_n], of a compiled case (simcore/model/system.py)
-is sparse (131 of 240 entries of G for elastic_slosh, 22 of 80 for rigid), and its
-*pattern* is fixed by the case: which entries of G are nonzero, which row of y or entry
-of z each row of dx copies, the actuator order, gust penetration, the sizes. For a pattern,
-`kernel_source` writes a Python module whose RK4 sub-step does what `rk4._rk4_substep` does
-with the states, stage slopes and rows of y in local variables, and the product y = G z as
-sums over the nonzero entries only. The sums keep the generic product's order (common.py
-`stage`: pairs of columns, left to right), and a dropped term is an exact zero, so the
-generated kernels equal the generic ones bit for bit (tests/test_generated.py); only the
-work changes: the interpolation runs over the nonzero entries of G (the compact table of
-`compact_table`) and no loop over the 19 states is entered per stage.
+is sparse (131 of 240 entries of G for elastic_slosh, 22 of 80 for rigid; 26 of 200 of the
+outputs' H), and its *pattern* is fixed by the case: which entries of G and H are nonzero,
+which row of y or entry of z each row of dx copies, the actuator order, gust penetration,
+the sizes. For a pattern, `kernel_source` writes a Python module whose RK4 steps
+(`advance`, as `rk4.rk4_step` / `rk4._rk4_substep`) keep the states, stage slopes and rows
+of y in local variables and form y = G z as sums over the nonzero entries only, and whose
+`output` forms the outputs (as `common.outputs`: the stage at the state, aux = H z, the
+command's exact rate) the same way. The sums keep the generic order (common.py `stage`:
+pairs of columns, left to right; `outputs`: H's columns in order), and a dropped term is an
+exact zero, so the generated kernels equal the generic ones bit for bit
+(tests/test_generated.py); only the work changes: the interpolation runs over the nonzero
+entries (the compact tables of `compact_tables`) and no loop over the states is entered
+per stage.
 
-The module holds `integrate` (as `rk4.rk4_integrate`, plus the compact table) and `peaks`
-(as `peaks.rk4_peaks`, plus the compact table). It is written once per pattern into the
+The module holds `integrate` (as `rk4.rk4_integrate`, plus the compact tables) and `peaks`
+(as `peaks.rk4_peaks`, plus the compact tables). It is written once per pattern into the
 kernel directory (`kernel_dir`), named by a hash of the pattern and of the kernel sources
 (`jit_cache`), and imported from there, so Numba's cache, keyed by that file, keeps the
-compiled code across processes. Compiling one costs 2-6 s (the straight-line stage), so a
-single run takes the generated kernel only once it is compiled (`is_ready`), a Monte Carlo
-study compiles it before its runs (`prepare`).
+compiled code across processes. Compiling one costs 5-16 s (Numba's typing of the
+straight-line code), so a single run takes the generated kernel only once it is compiled
+(`is_ready`, `prepare`); a Monte Carlo study compiles its cases' peaks kernels before its
+runs (montecarlo/batch.py `prepare_kernels`).
 """
 
 from __future__ import annotations
@@ -50,8 +54,9 @@ class Pattern:
     """What a generated kernel is specialised to: nx states, the actuator's offset oact and
     order (1, 2), gust penetration pen (0, 1), nz = len(z), nd = rows of G (padded), ne =
     extras per piece (V and the station offsets), rows (the source of each row of dx and of
-    beta_c: an index of y, or -1 - an index of z, `system.row_sources`) and entries, the
-    nonzero (column j of z, row r of y) of G in the compact table's order."""
+    beta_c: an index of y, or -1 - an index of z, `system.row_sources`), entries: the nonzero
+    (column j of z, row r of y) of G, hentries: the nonzero (column j of z, output a) of H,
+    each in its compact table's order."""
 
     nx: int
     oact: int
@@ -62,6 +67,7 @@ class Pattern:
     ne: int
     rows: tuple[int, ...]
     entries: tuple[tuple[int, int], ...]
+    hentries: tuple[tuple[int, int], ...]
 
     @property
     def name(self) -> str:
@@ -71,47 +77,60 @@ class Pattern:
         return "simcore_kernel_" + h.hexdigest()[:20]
 
 
-def nonzero_mask(gq: np.ndarray) -> np.ndarray:
-    """(nz, nd) bool: the entries of G nonzero on some piece (gq: (pieces, 3, nz, nd))."""
-    return np.any(gq != 0.0, axis=(0, 1))
+def nonzero_mask(q: np.ndarray) -> np.ndarray:
+    """(nz, rows) bool: the entries of G or H nonzero on some piece (q: (pieces, 3, nz, rows))."""
+    return np.any(q != 0.0, axis=(0, 1))
+
+
+def _pairs(mask: np.ndarray) -> tuple[tuple[int, int], ...]:
+    js, rs = np.nonzero(mask)
+    return tuple((int(j), int(r)) for j, r in zip(js, rs))
+
+
+def _shape(model) -> tuple:
+    """The pattern's layout part of a model: (nx, oact, order, pen, nz, nd, ne, rows)."""
+    system, lay = model.system, model.layout
+    return (int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), int(system.gq.shape[2]),
+            int(system.gq.shape[3]), int(system.eq.shape[2]), tuple(int(r) for r in system.rows))
 
 
 def pattern_of(model) -> Pattern:
     """The pattern of a compiled case (simcore/model/compile.py CompiledModel)."""
     system = model.system
-    gq = system.gq
-    js, rs = np.nonzero(nonzero_mask(gq))
-    lay = model.layout
-    return Pattern(int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), int(gq.shape[2]),
-                   int(gq.shape[3]), int(system.eq.shape[2]), tuple(int(r) for r in system.rows),
-                   tuple((int(j), int(r)) for j, r in zip(js, rs)))
+    return Pattern(*_shape(model), _pairs(nonzero_mask(system.gq)), _pairs(nonzero_mask(system.hq)))
+
+
+def _inside(pairs, shape) -> np.ndarray:
+    mask = np.zeros(shape, dtype=bool)
+    if pairs:
+        js, rs = np.array(pairs).T
+        mask[js, rs] = True
+    return mask
 
 
 def covers(pattern: Pattern, model) -> bool:
     """True if `pattern` can run `model`: the same layout, rows and sizes, and every nonzero
-    entry of the model's G among the pattern's entries (a dispersed run of a case has its
-    case's pattern; an entry of the pattern that is zero in the model only adds zeros)."""
-    system = model.system
-    gq = system.gq
-    lay = model.layout
-    same = (pattern.nx, pattern.oact, pattern.order, pattern.pen, pattern.nz, pattern.nd, pattern.ne,
-            pattern.rows) == (int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), gq.shape[2],
-                              gq.shape[3], system.eq.shape[2], tuple(int(r) for r in system.rows))
-    if not same:
+    entry of the model's G and H among the pattern's entries (a dispersed run of a case has
+    its case's pattern; an entry of the pattern that is zero in the model only adds zeros)."""
+    if _shape(model) != (pattern.nx, pattern.oact, pattern.order, pattern.pen, pattern.nz, pattern.nd, pattern.ne,
+                         pattern.rows):
         return False
-    inside = np.zeros((pattern.nz, pattern.nd), dtype=bool)
-    if pattern.entries:
-        js, rs = np.array(pattern.entries).T
-        inside[js, rs] = True
-    return not np.any(nonzero_mask(gq) & ~inside)
+    system = model.system
+    return not (np.any(nonzero_mask(system.gq) & ~_inside(pattern.entries, system.gq.shape[2:]))
+                or np.any(nonzero_mask(system.hq) & ~_inside(pattern.hentries, system.hq.shape[2:])))
 
 
-def compact_table(system, pattern: Pattern) -> np.ndarray:
-    """(pieces, 3, entries): the quadratic pieces of G's nonzero entries, in the pattern's order."""
-    if not pattern.entries:
-        return np.zeros((system.gq.shape[0], 3, 0))
-    js, rs = np.array(pattern.entries).T
-    return np.ascontiguousarray(system.gq[:, :, js, rs])
+def _compact(q: np.ndarray, pairs) -> np.ndarray:
+    if not pairs:
+        return np.zeros((q.shape[0], 3, 0))
+    js, rs = np.array(pairs).T
+    return np.ascontiguousarray(q[:, :, js, rs])
+
+
+def compact_tables(system, pattern: Pattern) -> tuple[np.ndarray, np.ndarray]:
+    """(gc, hc), each (pieces, 3, entries): the quadratic pieces of the nonzero entries of G
+    and of H, in the pattern's order (the generated kernels' last two arguments)."""
+    return _compact(system.gq, pattern.entries), _compact(system.hq, pattern.hentries)
 
 
 # ---- the module text ------------------------------------------------------------------
@@ -122,11 +141,11 @@ the file is written anew, under a new name, when the pattern or the kernel sourc
 import numpy as np
 from numba import njit
 
-from simcore.integrate.common import BLOWUP, NON_FINITE, OK, outputs, store_output
+from simcore.integrate.common import BLOWUP, NON_FINITE, OK, station_wind_rate
 from simcore.integrate.peaks import EXCEEDED, observe
-from simcore.integrate.rk4 import rk4_scratch, rk4_start, substep_end
+from simcore.integrate.rk4 import rk4_start, substep_end
 from simcore.model.equations import LEAF, actuator, find_interval, limit_actuator, wind_at, wind_interval
-from simcore.model.layout import P_BLIM, P_RLIM, P_TAU, P_WACT, P_ZACT
+from simcore.model.layout import A_SIZE, P_BLIM, P_RLIM, P_TAU, P_WACT, P_ZACT
 
 
 @njit(**LEAF, inline="always")
@@ -138,57 +157,58 @@ def interp(g, gc, ig, s):
 
 @njit(cache=True, nogil=True)
 def integrate(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_steps, out_every,
-              out_t, out_x, out_dx, out_aux, fail_x, gc):
-    \"\"\"rk4.rk4_integrate (same arguments, then the compact table gc), bit for bit.\"\"\"
+              out_t, out_x, out_dx, out_aux, fail_x, gc, hc):
+    \"\"\"rk4.rk4_integrate (same arguments, then the compact tables gc, hc), bit for bit.\"\"\"
     x = x0.copy()
-    kst, dx, g, e, gb, eb, z, y, aux = rk4_scratch(gq, hq, eq, layout)
-    ga, gbc = np.empty(gc.shape[2]), np.empty(gc.shape[2])
+    dx, aux, e = np.empty(x.shape[0]), np.empty(A_SIZE), np.empty(eq.shape[2])
+    ga, gb = np.empty(gc.shape[2]), np.empty(gc.shape[2])
     ig, iw, ib, eps = rk4_start(tg, wt, bps, t0, h)
-    store_output(np.int64(0), t0, x, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux, dx, out_t,
-                 out_x, out_dx, out_aux, ig, iw)
-    jg = find_interval(tg, t0, ig)  # the piece store_output took
-    interp(ga, gc, jg, t0 - tg[jg])
     k = np.int64(0)  # not the literal 0: one compiled advance
-    while k < n_steps:
-        k1 = min(n_steps, (k // out_every + 1) * out_every)
-        status, k, tb, ib, ig, iw = advance(k, k1, t0, h, ib, ig, iw, eps, x, fail_x, tg, gc, eq, wt, wv, bps,
-                                            params, ga, e, gbc)
+    tb = t0
+    while True:
+        # the output at tb (common.store_output): G and the extras at tb left in ga, e
+        jg = find_interval(tg, tb, ig)
+        jw = find_interval(wt, tb, iw)
+        output(tb, jg, jw, x, dx, aux, tg, gc, hc, eq, wt, wv, layout, params, ga, e)
+        j = k // out_every
+        out_t[j] = tb
+        for i in range(x.shape[0]):
+            out_x[j, i] = x[i]
+            out_dx[j, i] = dx[i]
+        for i in range(A_SIZE):
+            out_aux[j, i] = aux[i]
+        if k >= n_steps:
+            return OK, n_steps, t0 + n_steps * h
+        status, k, tb, ib, ig, iw = advance(k, min(n_steps, k + out_every), t0, h, ib, ig, iw, eps, x, fail_x, tg,
+                                            gc, eq, wt, wv, bps, params, ga, e, gb)
         if status != OK:
             return status, k, tb
-        if k % out_every == 0:
-            store_output(k // out_every, tb, x, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux,
-                         dx, out_t, out_x, out_dx, out_aux, ig, iw)
-            jg = find_interval(tg, tb, ig)
-            interp(ga, gc, jg, tb - tg[jg])
-    return OK, n_steps, t0 + n_steps * h
+        if k % out_every != 0:  # a last piece shorter than an output interval: no output at its end
+            return OK, n_steps, t0 + n_steps * h
 
 
 @njit(cache=True, nogil=True)
 def peaks(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_steps, out_every, first,
-          ptr, index, coef, ref, lim, best, val, tim, x_end, fail_x, gc):
-    \"\"\"peaks.rk4_peaks (same arguments, then the compact table gc), bit for bit.\"\"\"
+          ptr, index, coef, ref, lim, best, val, tim, x_end, fail_x, gc, hc):
+    \"\"\"peaks.rk4_peaks (same arguments, then the compact tables gc, hc), bit for bit.\"\"\"
     x = x0.copy()
-    kst, dx, g, e, gb, eb, z, y, aux = rk4_scratch(gq, hq, eq, layout)
-    ga, gbc = np.empty(gc.shape[2]), np.empty(gc.shape[2])
+    dx, aux, e = np.empty(x.shape[0]), np.empty(A_SIZE), np.empty(eq.shape[2])
+    ga, gb = np.empty(gc.shape[2]), np.empty(gc.shape[2])
     s = np.empty(ref.shape[0])
     hit = np.zeros(ref.shape[0], dtype=np.bool_)
     ig, iw, ib, eps = rk4_start(tg, wt, bps, t0, h)
-    outputs(t0, ig, iw, x, dx, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux)
-    interp(ga, gc, ig, t0 - tg[ig])
+    output(t0, ig, iw, x, dx, aux, tg, gc, hc, eq, wt, wv, layout, params, ga, e)
     if first and observe(t0, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
         return EXCEEDED, 0, t0
     k = np.int64(0)  # not the literal 0: one compiled advance
     while k < n_steps:
-        k1 = min(n_steps, (k // out_every + 1) * out_every)
-        status, k, tb, ib, ig, iw = advance(k, k1, t0, h, ib, ig, iw, eps, x, fail_x, tg, gc, eq, wt, wv, bps,
-                                            params, ga, e, gbc)
+        status, k, tb, ib, ig, iw = advance(k, min(n_steps, k + out_every), t0, h, ib, ig, iw, eps, x, fail_x, tg,
+                                            gc, eq, wt, wv, bps, params, ga, e, gb)
         if status != OK:
             return status, k, tb
         if k % out_every == 0:
-            jg = find_interval(tg, tb, ig)
-            jw = find_interval(wt, tb, iw)
-            outputs(tb, jg, jw, x, dx, tg, gq, hq, eq, rows, wt, wv, layout, params, g, e, z, y, aux)
-            interp(ga, gc, jg, tb - tg[jg])
+            output(tb, find_interval(tg, tb, ig), find_interval(wt, tb, iw), x, dx, aux, tg, gc, hc, eq, wt, wv,
+                   layout, params, ga, e)
             if observe(tb, x, dx, aux, ptr, index, coef, ref, lim, best, val, tim, s, hit):
                 return EXCEEDED, k, tb
     for i in range(x.shape[0]):
@@ -275,6 +295,58 @@ def _substep(p: Pattern, idx: dict[tuple[int, int], int]) -> list[str]:
     return lines
 
 
+def _output(p: Pattern, idx: dict[tuple[int, int], int]) -> list[str]:
+    """The lines of common.outputs at time t on piece ig, wind interval iw: the stage at the
+    state x (dx), aux = H z over H's nonzero entries in the generic order, the special entries
+    (the command, its exact rate `common.command_rate`, the deflection rate, the nose wind,
+    alpha's w_0/V), with ga and the extras e left holding the system at t."""
+    from simcore.model.layout import A_ALPHA, A_BETA_DOT, A_COMMAND, A_COMMAND_RATE, A_SIZE, A_WIND
+
+    n, o = p.nx, p.oact
+    lines = [f"x{i} = x[{i}]" for i in range(n)]
+    lines += _extras(p, "t", "ga", "a", "o")
+    lines += ["vo = eq[ig, 0, 0] + s_o * eq[ig, 1, 0]"]
+    lines += [f"e[{k}] = eq[ig, 0, {k}] + s_o * eq[ig, 1, {k}]" for k in range(p.ne)]
+    lines += _winds(p, "t", "a", "o")
+    lines.append("wn = wind_at(wt, wv, wind_interval(wt, t, iw), t)  # the nose wind (common.stage_winds)")
+    lines += _stage(p, idx, "x{}", "o", "ga")
+    lines += [f"dx[{i}] = ko_{i}" for i in range(n)]
+
+    def zname(j: int) -> str:
+        return f"x{j}" if j < n else f"w{j - n}_o"
+
+    hidx = {e: k for k, e in enumerate(p.hentries)}
+    for a in range(A_SIZE):
+        terms = [f"(hc[ig, 0, {hidx[(j, a)]}] + s_o * (hc[ig, 1, {hidx[(j, a)]}] + s_o * hc[ig, 2, {hidx[(j, a)]}]))"
+                 f" * {zname(j)}" for j in range(p.nz) if (j, a) in hidx]
+        lines.append(f"aux[{a}] = " + " + ".join(["0.0"] + terms))
+    # the command's exact rate, term by term as common.command_rate (zero terms dropped)
+    k = p.rows[o]
+    lines.append("rate = 0.0")
+    for j in range(p.nz):
+        if k >= 0:
+            if (j, k) not in idx:
+                continue
+            m = idx[(j, k)]
+            gj, gdot = f"ga[{m}]", f"(gc[ig, 1, {m}] + 2.0 * s_o * gc[ig, 2, {m}])"
+        elif j == -1 - k:
+            gj, gdot = "1.0", "0.0"
+        else:
+            continue
+        if j < n:
+            lines.append(f"rate = rate + ({gj} * ko_{j} + {gdot} * x{j})")
+            continue
+        i = j - n
+        lines.append(f"rate = rate + {gdot} * w{i}_o")
+        lines.append(f"if {gj} != 0.0:")
+        lines.append(f"    rate = rate + {gj} * station_wind_rate(t, {i}, iw, wt, wv, layout, e, eq[ig, 1, 0], "
+                     f"eq[ig, 1, {1 + i}])")
+    src = f"y{k}_o" if k >= 0 else zname(-1 - k)
+    lines += [f"aux[{A_COMMAND}] = {src}", f"aux[{A_COMMAND_RATE}] = rate", f"aux[{A_BETA_DOT}] = ko_{o}",
+              f"aux[{A_WIND}] = wn", f"aux[{A_ALPHA}] += wn / vo"]
+    return lines
+
+
 def kernel_source(p: Pattern) -> str:
     """The text of the generated module of pattern p (see the module docstring)."""
     idx = {e: k for k, e in enumerate(p.entries)}
@@ -311,6 +383,14 @@ def kernel_source(p: Pattern) -> str:
            "    entry and at the last step's end on return. Returns (status, steps done, time s, breakpoint",
            '    index, grid piece, wind interval); on a blow-up fail_x holds the last finite state."""']
     sub += ["    " + line for line in body]
+    sub += ["", "", "@njit(**LEAF)",
+            "def output(t, ig, iw, x, dx, aux, tg, gc, hc, eq, wt, wv, layout, params, ga, e):",
+            '    """common.outputs at time t (grid piece ig, wind interval iw) from the state x: dx and aux;',
+            '    ga and the extras e hold the system at t afterwards."""',
+            "    tau, wact, zact = params[P_TAU], params[P_WACT], params[P_ZACT]",
+            "    blim, rlim = params[P_BLIM], params[P_RLIM]",
+            f"    order = np.int64({p.order})"]
+    sub += ["    " + line for line in _output(p, idx)]
     return _HEAD + "\n".join(sub) + "\n"
 
 
@@ -437,7 +517,8 @@ def cached_pattern(model) -> Pattern:
     (a dispersed run finds its case's pattern without rebuilding it)."""
     system = model.system
     key = b"|".join((model.layout.tobytes(), system.rows.tobytes(), repr(system.gq.shape[1:]).encode(),
-                     repr(system.eq.shape[1:]).encode(), np.packbits(nonzero_mask(system.gq)).tobytes()))
+                     repr(system.eq.shape[1:]).encode(), np.packbits(nonzero_mask(system.gq)).tobytes(),
+                     np.packbits(nonzero_mask(system.hq)).tobytes()))
     p = _patterns.get(key)
     if p is None:
         p = _patterns[key] = pattern_of(model)
@@ -447,7 +528,7 @@ def cached_pattern(model) -> Pattern:
 
 
 def choose(model, kernel: str):
-    """(generated module, compact table, pattern) to run `kernel` ("integrate" or "peaks") of
+    """(generated module, compact tables (`compact_tables`), pattern) to run `kernel` ("integrate" or "peaks") of
     `model` with, or None for the generic kernel (`mode`; "auto" takes the generated
     "integrate" only when `is_ready`)."""
     m = mode()
@@ -456,7 +537,7 @@ def choose(model, kernel: str):
     p = cached_pattern(model)
     if m == "auto" and kernel == "integrate" and not is_ready(p, kernel):
         return None
-    return kernels(p), compact_table(model.system, p), p
+    return kernels(p), compact_tables(model.system, p), p
 
 
 def prepare(model, kernel: str = "integrate") -> bool:
@@ -469,18 +550,18 @@ def prepare(model, kernel: str = "integrate") -> bool:
     mod = kernels(p)
     fn = getattr(mod, kernel)
     before = sum(fn.stats.cache_misses.values())
-    gc = compact_table(model.system, p)
+    tables = compact_tables(model.system, p)
     system = model.system
     fixed = (*system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout,
              model.params, np.array(model.x0, dtype=float), model.t0, 1e-3, 1, 1)
     nx = model.n_states
     fail = np.zeros(nx)
     if kernel == "integrate":
-        fn(*fixed, np.zeros(2), np.zeros((2, nx)), np.zeros((2, nx)), np.zeros((2, A_SIZE)), fail, gc)
+        fn(*fixed, np.zeros(2), np.zeros((2, nx)), np.zeros((2, nx)), np.zeros((2, A_SIZE)), fail, *tables)
     else:
         one = np.zeros(1, dtype=np.int64)
         fn(*fixed, True, np.zeros(2, dtype=np.int64), one, np.zeros(1), one, np.full(1, np.inf), np.full(1, -1.0),
-           np.zeros(1), np.zeros(1), np.zeros(nx), fail, gc)
+           np.zeros(1), np.zeros(1), np.zeros(nx), fail, *tables)
     mark_ready(p, kernel)
     return sum(fn.stats.cache_misses.values()) > before
 

@@ -177,7 +177,7 @@ def _rk4_in_pieces(args, t0, h, n_out, every, out_t, out_x, out_dx, out_aux, fai
         kernel = rk4_integrate
     else:
         def kernel(*a):
-            return gen[0].integrate(*a, gen[1])
+            return gen[0].integrate(*a, *gen[1])
     a, done, calls = 0, 0, 0
     while a < n_out - 1:
         calls += 1

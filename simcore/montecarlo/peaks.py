@@ -170,7 +170,7 @@ def case_peaks(scenario: Scenario, model: CompiledModel, smap: SignalMap) -> dic
     x_end, fail_x = np.empty_like(x), np.empty_like(x)
     fixed = (*system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout, model.params)
     gen = generated.choose(model, "peaks")
-    kernel, extra = (rk4_peaks, ()) if gen is None else (gen[0].peaks, (gen[1],))
+    kernel, extra = (rk4_peaks, ()) if gen is None else (gen[0].peaks, gen[1])
     per_piece = max(1, CHUNK_STEPS // every)  # the full path's pieces (integrate.run._rk4_in_pieces)
     h, a = integ.step_s, 0
     while a < n_out - 1:
