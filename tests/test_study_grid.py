@@ -1,7 +1,7 @@
 """A study's coarser system grid ([study] grid_tolerance): the model difference it makes.
 
 The study's runs interpolate the first-order system's matrices on a grid refined to the
-study's tolerance (1e-9 by default) instead of the run path's 1e-11. The difference is a
+study's tolerance (3e-9 by default) instead of the run path's 1e-11. The difference is a
 model difference of the interpolation (docs/implementation.md): bounded here by comparing the
 summary peaks of dispersed runs of the bundled study on both grids, and shown to shrink with
 the tolerance (the interpolation converges to the exact system).

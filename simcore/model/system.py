@@ -66,7 +66,7 @@ def _system_kernel(times, tn, tab, slope, layout, params, g, h, e, c, mr, br, wo
     """G^T into g[k] (nz x ng), H^T into h[k] (nz x A_SIZE) and the extras into e[k] (1 + na)
     exactly at every time times[k]: the coefficients interpolated there (`interp_row`), then
     `derivatives` at each unit vector of z = [x, w_n]; c, mr, br, work, x, wn, dx, aux are
-    scratch. Returns the index of the first time whose reduced mass matrix is not positive
+    scratch. Returns the index of the earliest time whose reduced mass matrix is not positive
     definite, or -1."""
     ns = layout[L_NS]
     na = layout[L_NA]
@@ -89,7 +89,7 @@ def _system_kernel(times, tn, tab, slope, layout, params, g, h, e, c, mr, br, wo
         for i in range(na):
             e[k, 1 + i] = c[ab + AERO_COLS * i] - c[C_XN]
         if not mass_factor(c, layout, mr):
-            if bad < 0:
+            if bad < 0 or t < times[bad]:
                 bad = k
             continue
         for j in range(nx + nw):
@@ -119,7 +119,7 @@ def _system_kernel(times, tn, tab, slope, layout, params, g, h, e, c, mr, br, wo
 def system_nodes(times, tn, tab, slope, layout, params):
     """(g, h, e, bad) exactly at every time of `times` (`_system_kernel`): g (n, nz, ng),
     h (n, nz, A_SIZE), e (n, 1 + na); nz = nx + na, or nx + 1 without gust penetration (every
-    station sees the nose wind: one column); bad: index of the first time whose reduced mass
+    station sees the nose wind: one column); bad: index of the earliest time whose reduced mass
     matrix is not positive definite, or -1."""
     nb, ns, na, nx = (int(layout[k]) for k in (L_NB, L_NS, L_NA, L_NX))
     nz = nx + (na if layout[L_PEN] else 1)
@@ -315,8 +315,7 @@ class SystemTables:
 
 
 def _tables(t, g_nodes, g_mids, h_nodes, h_mids, e_nodes, layout, singular_at) -> SystemTables:
-    # contiguous: a strided view (build_system's every other sample) would compile the
-    # Numba helpers a second time, for that layout
+    # contiguous: a strided view would compile the Numba helpers a second time, for that layout
     g_nodes, g_mids = np.ascontiguousarray(g_nodes), np.ascontiguousarray(g_mids)
     nq = 2 + int(layout[L_NB]) + int(layout[L_NS])
     rows = row_sources(g_nodes, g_mids)
@@ -357,11 +356,10 @@ def build_system(t_nodes, table, slope, layout, params, grid: np.ndarray) -> Sys
     table's nodes): exact at the grid nodes and the midpoints between them."""
     tn, tab, sl, lay, par = _kernel_inputs(t_nodes, table, slope, layout, params)
     t = np.ascontiguousarray(grid, dtype=float)
-    both = np.empty(2 * t.size - 1)
-    both[0::2] = t
-    both[1::2] = 0.5 * (t[:-1] + t[1:])
+    n = t.size
+    both = np.concatenate([t, 0.5 * (t[:-1] + t[1:])])  # the nodes, then the midpoints: contiguous halves
     g, h, e, bad = system_nodes(both, tn, tab, sl, lay, par)
-    return _tables(t, g[0::2], g[1::2], h[0::2], h[1::2], e[0::2], lay, both[bad] if bad >= 0 else np.nan)
+    return _tables(t, g[:n], g[n:], h[:n], h[n:], e[:n], lay, both[bad] if bad >= 0 else np.nan)
 
 
 def frozen_system(t_nodes, table, slope, layout, params, t: float) -> SystemTables:

@@ -81,12 +81,12 @@ MODE_KEYS = {"synthetic": ("shape", "buildup_start_s", "buildup_duration_s") + W
              "profiles": ("profiles_dir", "profiles_glob", "launch_azimuth_deg"), "scenario": ()}
 """The [wind] keys that belong to one wind mode only."""
 MAX_RUNS = 10_000_000
-STUDY_GRID_TOL = 1e-9
-"""The system grid tolerance of a study's runs ([study] grid_tolerance): a quarter of the run
+"""The largest number of runs of a study (study.runs, and `--runs` of the command)."""
+STUDY_GRID_TOL = 3e-9
+"""The system grid tolerance of a study's runs ([study] grid_tolerance): an eighth of the run
 path's grid nodes; the summary peaks stay within 1e-6 relative of the run path's
 (docs/implementation.md, tests/test_study_grid.py)."""
 MIN_GRID_TOL, MAX_GRID_TOL = 1e-12, 1e-8
-"""The largest number of runs of a study (study.runs, and `--runs` of the command)."""
 LHS_BLOCK_MAX = 100_000
 """sampling = "lhs": the design is made of blocks of min(runs, LHS_BLOCK_MAX) runs, each a Latin hypercube."""
 DEFAULT_STOP_SIGNAL = "engine_deflection_deg"
