@@ -537,7 +537,6 @@ def _run_tasks(study, parts, good, total, h5, prov, workers, scheduler, progress
     bar = Progress(total, int(np.count_nonzero(done < total))) if progress else None
     misses = 0
     parts.write_manifest(src)
-    prepare_kernels(study, _say if progress else None)
     own = client is None and not inline
     cluster, interrupted = None, False
     quiet_cancel = contextlib.ExitStack()
@@ -547,6 +546,9 @@ def _run_tasks(study, parts, good, total, h5, prov, workers, scheduler, progress
     try:
         if own:
             client, cluster = _client(workers, scheduler)
+        # the cases' kernels compiled (or loaded) here while the workers start, before any task:
+        # the workers then load them from the cache
+        prepare_kernels(study, _say if progress else None)
         if inline:
             results = _inline_results(src, batches)
         else:  # a stopping rule: few tasks ahead, so little runs beyond the point where it stops
