@@ -5,6 +5,8 @@ actuator with active limits, a command delay, and the sparse patterns of the bun
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -182,3 +184,16 @@ def test_a_study_batch_is_the_same_with_either_kernel(tmp_path, monkeypatch):
     stats = b.kernel_cache  # the generated kernels were imported and ran
     assert stats["cache_hits"] + stats["cache_misses"] > 0
     assert any(generated.is_ready(generated.cached_pattern(m), "peaks") for m in base_models(study).values())
+
+
+def test_using_sets_the_kernel_choice_for_a_block_and_restores_it(monkeypatch):
+    monkeypatch.delenv(generated.MODE_ENV, raising=False)
+    with generated.using("generic"):
+        assert generated.mode() == "generic"
+        with generated.using("generated"):
+            assert generated.mode() == "generated"
+        assert generated.mode() == "generic"
+    assert generated.mode() == "auto" and generated.MODE_ENV not in os.environ
+    with pytest.raises(ValueError, match="'fast'"):
+        with generated.using("fast"):
+            pass

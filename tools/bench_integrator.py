@@ -28,7 +28,6 @@ Usage: python tools/bench_integrator.py [SCENARIO] [--quick]   (--quick: skip RK
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import subprocess
 import sys
@@ -62,20 +61,6 @@ print(t2 - t0, run.kernel_ready_s, t2 - t0 - run.kernel_ready_s)
 """
 # simcore.simulate as users call it: with an empty cache the stepper compiles in a helper
 # process beside the builder (simcore/integrate/warmup.py)
-
-
-@contextlib.contextmanager
-def kernel_mode(mode: str):
-    """Run with $SIMCORE_KERNELS = mode (integrate/generated.py `mode`)."""
-    before = os.environ.get(generated.MODE_ENV)
-    os.environ[generated.MODE_ENV] = mode
-    try:
-        yield
-    finally:
-        if before is None:
-            del os.environ[generated.MODE_ENV]
-        else:
-            os.environ[generated.MODE_ENV] = before
 
 
 def rel_error(x: np.ndarray, ref: np.ndarray, cols=slice(None)) -> float:
@@ -133,7 +118,7 @@ def main() -> None:
     for _ in range(20):  # alternately: the generated kernel (as simulate runs it) and the generic one
         tr = simulate(model, integ, sc.output_rate_hz)
         times.append(tr.wall_s)
-        with kernel_mode("generic"):
+        with generated.using("generic"):
             generic_times.append(simulate(model, integ, sc.output_rate_hz).wall_s)
     t_kernel, t_kernel_median = float(np.min(times)), float(np.median(times))
     t_generic, t_generic_median = float(np.min(generic_times)), float(np.median(generic_times))

@@ -8,6 +8,8 @@ signal), none of them keeping traces:
   * the peaks-only batch (simcore/montecarlo/peaks.py) on all cores' threads, elastic_slosh;
   * the four-case study (each run = rigid, rigid_slosh, elastic, elastic_slosh), peaks-only
     batch on all cores' threads;
+  * the peaks-only batch and the four-case study with the generated kernels (the default,
+    simcore/integrate/generated.py) against the generic ones, alternately;
   * a Dask LocalCluster (one worker process per core, start-up and the results file
     included) against the local peaks-only batch, elastic_slosh.
 Also the first peaks-only run in a fresh process, with an empty Numba cache (the kernel's
@@ -32,6 +34,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from simcore.integrate import generated  # noqa: E402
 from simcore.montecarlo.batch import base_models, run_batch  # noqa: E402
 from simcore.montecarlo.execute import run_study  # noqa: E402
 from simcore.montecarlo.study import load_study  # noqa: E402
@@ -39,6 +42,7 @@ from simcore.montecarlo.study import load_study  # noqa: E402
 TARGET_PEAKS_RATE = 600.0  # runs/s, elastic_slosh, peaks-only batch on 2 threads
 TARGET_STUDY_RATE = 150.0  # runs/s of the four-case study
 TARGET_DASK_RATIO = 1.3  # Dask LocalCluster wall (start-up included) / local batch wall
+AB_RUNS = 300  # runs per round of the generated / generic comparison
 ALL_CASES = 'cases = ["rigid", "rigid_slosh", "elastic", "elastic_slosh"]'
 
 
@@ -106,6 +110,16 @@ def main() -> None:
     serial, serial_cpu = rate(study, models, args.serial_runs or args.runs, peaks_only=False)
     batch, batch_cpu = rate(study, models, args.runs, threads=cores)
     study4, study4_cpu = rate(four, models4, args.runs, threads=cores)
+    # the generated kernels (integrate/generated.py, the default) against the generic ones, side
+    # by side: alternately, best of two rounds of AB_RUNS runs each
+    ab = {}
+    for label, st, ms in (("elastic_slosh", study, models), ("four-case", four, models4)):
+        for mode in ("generated", "generic"):
+            ab[label, mode] = 0.0
+        for _ in range(2):
+            for mode in ("generated", "generic"):
+                with generated.using("auto" if mode == "generated" else "generic"):
+                    ab[label, mode] = max(ab[label, mode], rate(st, ms, min(AB_RUNS, args.runs), threads=cores)[0])
     with tempfile.TemporaryDirectory() as d:
         start = time.perf_counter()
         out = run_study(study, Path(d), runs=args.runs, workers=cores, progress=False)
@@ -123,6 +137,10 @@ def main() -> None:
         print(f"{name:<52s}{r:>8.1f} r/s   {goal:<32s}{cpu:6.1f} ms  ({cores / cpu * 1e3:5.0f} r/s)")
     print(f"{'peaks-only batch against the old serial path':<52s}{batch / serial:>8.2f} x     "
           f"(CPU per run {batch_cpu:.1f} ms against {serial_cpu:.1f} ms)")
+    for label in ("elastic_slosh", "four-case"):
+        g, c = ab[label, "generated"], ab[label, "generic"]
+        print(f"{f'{label}: generated / generic kernels':<52s}{g / c:>8.2f} x     (side by side: {g:.1f} against "
+              f"{c:.1f} r/s, best of 2 x {min(AB_RUNS, args.runs)} runs)")
     print(f"{f'Dask LocalCluster ({cores} workers, start-up incl.) / local':<52s}{ratio:>8.2f} x     "
           f"<= {TARGET_DASK_RATIO:g}: {verdict(ratio, TARGET_DASK_RATIO)}   ({dask_wall:.1f} s, "
           f"{args.runs / dask_wall:.1f} r/s)")

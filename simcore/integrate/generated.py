@@ -27,6 +27,7 @@ runs (montecarlo/batch.py `prepare_kernels`).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -34,6 +35,7 @@ import sys
 import tempfile
 import threading
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from types import ModuleType
 
@@ -69,7 +71,7 @@ class Pattern:
     entries: tuple[tuple[int, int], ...]
     hentries: tuple[tuple[int, int], ...]
 
-    @property
+    @cached_property
     def name(self) -> str:
         """The generated module's name: a hash of the pattern and the kernel sources."""
         h = hashlib.sha256(repr(self).encode())
@@ -507,6 +509,23 @@ def mode() -> str:
     if m not in MODES:
         raise ValueError(f"environment variable {MODE_ENV}={m!r}: expected one of {', '.join(MODES)}")
     return m
+
+
+@contextlib.contextmanager
+def using(kernels: str):
+    """Run the block with $SIMCORE_KERNELS = kernels ("auto", "generated" or "generic", `mode`)
+    and restore it after (benchmarks and notebooks comparing the two)."""
+    if kernels not in MODES:
+        raise ValueError(f"kernels {kernels!r}: expected one of {', '.join(MODES)}")
+    before = os.environ.get(MODE_ENV)
+    os.environ[MODE_ENV] = kernels
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(MODE_ENV, None)
+        else:
+            os.environ[MODE_ENV] = before
 
 
 _patterns: dict[bytes, Pattern] = {}
