@@ -1,7 +1,8 @@
 """The kernels generated per model pattern (simcore/integrate/generated.py) equal the generic
 RK4 kernels bit for bit: outputs of a full run, running peaks of a peaks-only run, the
 status, step and last finite state of a blow-up; for gust penetration, a second-order
-actuator with active limits, a command delay, and the sparse patterns of the bundled cases."""
+actuator with active limits, a command delay, and the sparse patterns of the synthetic
+study's cases (which its Monte Carlo tests compile too)."""
 
 from __future__ import annotations
 
@@ -62,7 +63,7 @@ def synthetic(tmp_path_factory):
     return simcore.load(write_case(tmp_path_factory.mktemp("synthetic")))
 
 
-@pytest.mark.parametrize("where, case", [("bundled", "elastic_slosh"), ("synthetic", "rigid_slosh")])
+@pytest.mark.parametrize("where, case", [("synthetic", "elastic_slosh"), ("synthetic", "rigid_slosh")])
 def test_generated_run_equals_the_generic_kernel_bit_for_bit(request, where, case):
     sc = request.getfixturevalue(where)
     model = sc.compile(case)
@@ -99,8 +100,10 @@ def test_generated_blow_up_stops_at_the_same_step_with_the_same_last_state(synth
     assert np.all(np.isfinite(a[5])) and np.max(np.abs(a[5])) > 1e3
 
 
-def test_generated_peaks_equal_the_generic_peaks_only_kernel(bundled):
-    model = bundled.compile("elastic_slosh")
+def test_generated_peaks_equal_the_generic_peaks_only_kernel(synthetic):
+    model = synthetic.compile("elastic_slosh")
+    h = synthetic.integrator.step_s
+    n_steps = int(round((model.t1 - model.t0) / h))
     nx = model.n_states
     # signals: a state, a derivative, an aux entry, a sum; the fourth taken at the first's peak
     ptr = np.array([0, 1, 2, 3, 5], dtype=np.int64)
@@ -113,7 +116,7 @@ def test_generated_peaks_equal_the_generic_peaks_only_kernel(bundled):
         best, val, tim = np.full(4, -1.0), np.full(4, np.nan), np.full(4, np.nan)
         x_end, fail = np.zeros(nx), np.zeros(nx)
         args = (*model.system.kernel_arrays(), model.wind_t, model.wind_v, model.kernel_breakpoints, model.layout,
-                model.params, np.array(model.x0, dtype=float), model.t0, 1e-3, 20000, 10, True, ptr, index, coef, ref,
+                model.params, np.array(model.x0, dtype=float), model.t0, h, n_steps, 10, True, ptr, index, coef, ref,
                 lim, best, val, tim, x_end, fail)
         if kernel == "generic":
             status = rk4_peaks(*args)
@@ -121,7 +124,7 @@ def test_generated_peaks_equal_the_generic_peaks_only_kernel(bundled):
             p = generated.pattern_of(model)
             status = generated.kernels(p).peaks(*args, *generated.compact_tables(model.system, p))
         found.append((status, best, val, tim, x_end))
-    assert found[0][0] == found[1][0] == (OK, 20000, pytest.approx(model.t1))
+    assert found[0][0] == found[1][0] == (OK, n_steps, pytest.approx(model.t1))
     for u, v in zip(found[0][1:], found[1][1:]):
         np.testing.assert_array_equal(u, v)
     assert np.all(found[0][1][:3] > 0.0) and np.all(np.isfinite(found[0][2]))  # each signal observed
