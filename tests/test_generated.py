@@ -200,3 +200,17 @@ def test_using_sets_the_kernel_choice_for_a_block_and_restores_it(monkeypatch):
     with pytest.raises(ValueError, match="'fast'"):
         with generated.using("fast"):
             pass
+
+
+def test_an_unwritable_kernel_directory_falls_back_to_the_generic_kernel(synthetic, tmp_path, monkeypatch):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    monkeypatch.setenv(generated.DIR_ENV, str(blocker / "kernels"))  # cannot be created: a file is in the way
+    monkeypatch.setattr(generated, "_modules", {})
+    monkeypatch.setattr(generated, "_warned", [])
+    model = synthetic.compile("rigid_slosh")
+    with pytest.warns(RuntimeWarning, match="generic kernels run"):
+        assert generated.choose(model, "peaks") is None
+    monkeypatch.setenv(generated.MODE_ENV, "generated")  # asked for explicitly: the error is not hidden
+    with pytest.raises(OSError):
+        generated.choose(model, "peaks")

@@ -34,6 +34,7 @@ import os
 import sys
 import tempfile
 import threading
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -556,7 +557,25 @@ def choose(model, kernel: str):
     p = cached_pattern(model)
     if m == "auto" and kernel == "integrate" and not is_ready(p, kernel):
         return None
-    return kernels(p), compact_tables(model.system, p), p
+    try:
+        mod = kernels(p)
+    except (OSError, ImportError) as exc:  # no writable kernel directory, say: the generic kernel runs
+        if m == "generated":
+            raise
+        _unusable(exc)
+        return None
+    return mod, compact_tables(model.system, p), p
+
+
+_warned: list[str] = []
+
+
+def _unusable(exc: BaseException) -> None:
+    """Warn once per process that the generated kernels cannot be written or imported."""
+    if not _warned:
+        _warned.append(str(exc))
+        warnings.warn(f"simcore: the generated kernels are not available ({exc}); the generic kernels run "
+                      f"(set {DIR_ENV} to a writable directory)", RuntimeWarning, stacklevel=3)
 
 
 def prepare(model, kernel: str = "integrate") -> bool:

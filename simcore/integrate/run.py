@@ -168,7 +168,7 @@ def rk4_evaluations(bps: np.ndarray, t0: float, t1: float, h: float, n_out: int,
 def _rk4_in_pieces(args, t0, h, n_out, every, out_t, out_x, out_dx, out_aux, fail_x, progress, start, gen=None):
     """RK4 over outputs 0..n_out-1 in kernel calls of about CHUNK_STEPS steps (one call for a
     short run). A piece starts from the state at its first output, which the previous piece
-    stored, so the steps and outputs are those of a single call. gen: (module, compact table,
+    stored, so the steps and outputs are those of a single call. gen: (module, compact tables,
     pattern) of the generated kernel (integrate/generated.py, equal to the generic one bit
     for bit) or None. Returns (status, steps, time s, kernel calls)."""
     per_piece = max(1, CHUNK_STEPS // every)  # output intervals per call

@@ -206,5 +206,10 @@ def prepare_kernels(study: Study, say=None) -> int:
         if not generated.is_ready(p, "peaks"):
             if say is not None:
                 say(f"compiling the peaks-only kernel of case {case} (once per case pattern) ...")
-            compiled += generated.prepare(model, "peaks")
+            try:
+                compiled += generated.prepare(model, "peaks")
+            except (OSError, ImportError) as exc:  # the runs take the generic kernel (`generated.choose`)
+                if say is not None:
+                    say(f"the generated kernels are not available ({exc}): the generic kernels run")
+                return compiled
     return compiled
