@@ -64,13 +64,6 @@ def system_at(t, ig, iw, tg, gq, eq, wt, wv, layout, g, e):
     s = t - tg[ig]
     for k in range(g.shape[0]):
         g[k] = gq[ig, 0, k] + s * (gq[ig, 1, k] + s * gq[ig, 2, k])
-    extras_at(t, s, ig, iw, eq, wt, wv, layout, e)
-
-
-@njit(**LEAF, inline="always")
-def extras_at(t, s, ig, iw, eq, wt, wv, layout, e):
-    """The extras of `system_at` into e at time t, s = t - (the grid piece ig's start) (s):
-    V and the station offsets (the piece's line), then the winds (`stage_winds`)."""
     ne = eq.shape[2]
     for k in range(ne):
         e[k] = eq[ig, 0, k] + s * eq[ig, 1, k]
