@@ -21,7 +21,7 @@ from pathlib import Path
 _ROOT = Path(__file__).resolve().parent
 KERNEL_SOURCES = ("model/layout.py", "model/equations.py", "model/system.py", "integrate/common.py",
                   "integrate/rk4.py", "integrate/dopri5.py", "integrate/peaks.py", "integrate/lanes.py",
-                  "integrate/generated.py")
+                  "integrate/generated.py", "integrate/generated_lanes.py")
 """Every module with Numba kernels or constants they fold, relative to the package."""
 CACHE_DIRS = ("model", "integrate")
 """Packages whose __pycache__ holds the kernels' Numba cache files (*.nbi, *.nbc)."""

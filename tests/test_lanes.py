@@ -102,10 +102,10 @@ def test_a_stopped_lane_stops_alone(bundled):
     assert lanes_peaks(study.scenario, runs, free)[3] is None  # as case_peaks: the full path reruns it
 
 def test_run_batch_in_lanes_equals_the_full_path(tmp_path, monkeypatch):
-    monkeypatch.setattr(batch, "LANES", 4)
+    monkeypatch.setattr(batch, "GENERIC_LANES", 4)  # the generic lockstep kernel (SIMCORE_KERNELS=generic)
     study = _study(tmp_path, runs=6)
     models = base_models(study)
     fast = run_batch(study, range(6), models, threads=2)
     _same_batches(fast, run_batch(study, range(6), models, peaks_only=False))
-    monkeypatch.setattr(batch, "LANES", 1)
+    monkeypatch.setattr(batch, "GENERIC_LANES", 1)
     _same_batches(fast, run_batch(study, range(6), models))

@@ -8,8 +8,9 @@ signal), none of them keeping traces:
   * the peaks-only batch (simcore/montecarlo/peaks.py) on all cores' threads, elastic_slosh;
   * the four-case study (each run = rigid, rigid_slosh, elastic, elastic_slosh), peaks-only
     batch on all cores' threads;
-  * the peaks-only batch and the four-case study with the generated kernels (the default,
-    simcore/integrate/generated.py) against the generic ones, alternately;
+  * the peaks-only batch and the four-case study with the generated lanes kernel (the
+    default, simcore/integrate/generated_lanes.py), the generated single-run kernel (LANES = 1,
+    simcore/integrate/generated.py) and the generic single-run kernel, alternately;
   * a Dask LocalCluster (one worker process per core, start-up and the results file
     included) against the local peaks-only batch, elastic_slosh.
 Also the first peaks-only run in a fresh process, with an empty Numba cache (the kernel's
@@ -35,7 +36,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from simcore.integrate import generated  # noqa: E402
-from simcore.montecarlo.batch import base_models, run_batch  # noqa: E402
+from simcore.montecarlo import batch as batch_module  # noqa: E402
+from simcore.montecarlo.batch import base_models, prepare_kernels, run_batch  # noqa: E402
 from simcore.montecarlo.execute import run_study  # noqa: E402
 from simcore.montecarlo.study import load_study  # noqa: E402
 
@@ -104,22 +106,30 @@ def main() -> None:
     four = only(full, tuple(full.cases))
     models, models4 = base_models(study), base_models(four)
     compile_s, first_s = first_peaks_run_s(cold=True), first_peaks_run_s(cold=False)
+    prepare_kernels(four)  # every case's generated kernels compiled or loaded, as a study does
     run_batch(study, [0], models)
     run_batch(study, [0], models, peaks_only=False)  # the full path's kernel loaded
     run_batch(four, [0], models4)
     serial, serial_cpu = rate(study, models, args.serial_runs or args.runs, peaks_only=False)
     batch, batch_cpu = rate(study, models, args.runs, threads=cores)
     study4, study4_cpu = rate(four, models4, args.runs, threads=cores)
-    # the generated kernels (integrate/generated.py, the default) against the generic ones, side
-    # by side: alternately, best of two rounds of AB_RUNS runs each
+    # side by side, alternately, best of two rounds of AB_RUNS runs each: the default (the
+    # generated lanes kernel, integrate/generated_lanes.py), the generated single-run kernel
+    # (LANES = 1) and the generic single-run kernel
     ab = {}
+    configs = (("lanes", "auto", str(batch_module.LANES)), ("single", "auto", "1"), ("generic", "generic", "1"))
     for label, st, ms in (("elastic_slosh", study, models), ("four-case", four, models4)):
-        for mode in ("generated", "generic"):
-            ab[label, mode] = 0.0
+        for name, _, _ in configs:
+            ab[label, name] = 0.0
         for _ in range(2):
-            for mode in ("generated", "generic"):
-                with generated.using("auto" if mode == "generated" else "generic"):
-                    ab[label, mode] = max(ab[label, mode], rate(st, ms, min(AB_RUNS, args.runs), threads=cores)[0])
+            for name, mode, lanes in configs:
+                kept = os.environ.get(batch_module.LANES_ENV)
+                os.environ[batch_module.LANES_ENV] = lanes
+                try:
+                    with generated.using(mode):
+                        ab[label, name] = max(ab[label, name], rate(st, ms, min(AB_RUNS, args.runs), threads=cores)[0])
+                finally:
+                    os.environ.pop(batch_module.LANES_ENV) if kept is None else os.environ.update({batch_module.LANES_ENV: kept})
     with tempfile.TemporaryDirectory() as d:
         start = time.perf_counter()
         out = run_study(study, Path(d), runs=args.runs, workers=cores, progress=False)
@@ -138,9 +148,11 @@ def main() -> None:
     print(f"{'peaks-only batch against the old serial path':<52s}{batch / serial:>8.2f} x     "
           f"(CPU per run {batch_cpu:.1f} ms against {serial_cpu:.1f} ms)")
     for label in ("elastic_slosh", "four-case"):
-        g, c = ab[label, "generated"], ab[label, "generic"]
-        print(f"{f'{label}: generated / generic kernels':<52s}{g / c:>8.2f} x     (side by side: {g:.1f} against "
-              f"{c:.1f} r/s, best of 2 x {min(AB_RUNS, args.runs)} runs)")
+        la, g, c = ab[label, "lanes"], ab[label, "single"], ab[label, "generic"]
+        print(f"{f'{label}: lanes / single runs (generated)':<52s}{la / g:>8.2f} x     (side by side: {la:.1f} "
+              f"against {g:.1f} r/s, best of 2 x {min(AB_RUNS, args.runs)} runs)")
+        print(f"{f'{label}: generated / generic (single runs)':<52s}{g / c:>8.2f} x     (side by side: {g:.1f} "
+              f"against {c:.1f} r/s)")
     print(f"{f'Dask LocalCluster ({cores} workers, start-up incl.) / local':<52s}{ratio:>8.2f} x     "
           f"<= {TARGET_DASK_RATIO:g}: {verdict(ratio, TARGET_DASK_RATIO)}   ({dask_wall:.1f} s, "
           f"{args.runs / dask_wall:.1f} r/s)")

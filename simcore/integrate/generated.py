@@ -43,6 +43,7 @@ from types import ModuleType
 import numpy as np
 
 from simcore import jit_cache
+from simcore.integrate.generated_lanes import lanes_source
 from simcore.integrate.rk4 import RK4_B
 from simcore.model.layout import L_ACT, L_NX, L_OACT, L_PEN
 
@@ -123,10 +124,16 @@ def covers(pattern: Pattern, model) -> bool:
                 or np.any(nonzero_mask(system.hq) & ~_inside(pattern.hentries, system.hq.shape[2:])))
 
 
-def _compact(q: np.ndarray, pairs) -> np.ndarray:
+def entry_index(pairs) -> tuple[np.ndarray, np.ndarray]:
+    """(columns j, rows r) of a pattern's entries, as index arrays."""
     if not pairs:
-        return np.zeros((q.shape[0], 3, 0))
-    js, rs = np.array(pairs).T
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    js, rs = np.array(pairs, dtype=np.int64).T
+    return js, rs
+
+
+def _compact(q: np.ndarray, pairs) -> np.ndarray:
+    js, rs = entry_index(pairs)
     return np.ascontiguousarray(q[:, :, js, rs])
 
 
@@ -394,7 +401,7 @@ def kernel_source(p: Pattern) -> str:
             "    blim, rlim = params[P_BLIM], params[P_RLIM]",
             f"    order = np.int64({p.order})"]
     sub += ["    " + line for line in _output(p, idx)]
-    return _HEAD + "\n".join(sub) + "\n"
+    return _HEAD + "\n".join(sub) + "\n" + lanes_source(p, idx)
 
 
 # ---- files and imports ----------------------------------------------------------------
@@ -562,7 +569,7 @@ def choose(model, kernel: str):
     except (OSError, ImportError) as exc:  # no writable kernel directory, say: the generic kernel runs
         if m == "generated":
             raise
-        _unusable(exc)
+        unusable(exc)
         return None
     return mod, compact_tables(model.system, p), p
 
@@ -570,7 +577,7 @@ def choose(model, kernel: str):
 _warned: list[str] = []
 
 
-def _unusable(exc: BaseException) -> None:
+def unusable(exc: BaseException) -> None:
     """Warn once per process that the generated kernels cannot be written or imported."""
     if not _warned:
         _warned.append(str(exc))
@@ -579,8 +586,8 @@ def _unusable(exc: BaseException) -> None:
 
 
 def prepare(model, kernel: str = "integrate") -> bool:
-    """Compile (or load) pattern's `kernel` of `model` now, by running it over the first
-    step; True if it compiled here (it was not in Numba's cache). For notebooks and
+    """Compile (or load) pattern's `kernel` ("integrate", "peaks" or "peaks_lanes") of `model`
+    now, by running it over the first step; True if it compiled here (it was not in Numba's cache). For notebooks and
     studies: afterwards single runs of the pattern take the generated kernel."""
     from simcore.model.layout import A_SIZE
 
@@ -596,6 +603,16 @@ def prepare(model, kernel: str = "integrate") -> bool:
     fail = np.zeros(nx)
     if kernel == "integrate":
         fn(*fixed, np.zeros(2), np.zeros((2, nx)), np.zeros((2, nx)), np.zeros((2, A_SIZE)), fail, *tables)
+    elif kernel == "peaks_lanes":
+        from simcore.integrate.generated_lanes import lane_tables
+
+        gcs, hcs, gcl, eqs = lane_tables([model], p)
+        one = np.zeros(1, dtype=np.int64)
+        x = np.array(model.x0, dtype=float)[:, None]
+        fn(system.kernel_arrays()[0], eqs, model.wind_t[None], model.wind_v[None], np.array([model.wind_t.size]),
+           model.kernel_breakpoints[None], model.layout, model.params, x, model.t0, 1e-3, 1, 1, True,
+           np.zeros(2, dtype=np.int64), one, np.zeros(1), one, np.full(1, np.inf), np.full((1, 1), -1.0),
+           np.zeros((1, 1)), np.zeros((1, 1)), np.zeros_like(x), one.copy(), gcs, hcs, gcl)  # (lanes OK, steps)
     else:
         one = np.zeros(1, dtype=np.int64)
         fn(*fixed, True, np.zeros(2, dtype=np.int64), one, np.zeros(1), one, np.full(1, np.inf), np.full(1, -1.0),
@@ -608,4 +625,4 @@ def dispatcher_stats() -> list:
     """The Numba cache statistics of the generated kernels imported in this process."""
     with _lock:
         mods = list(_modules.values())
-    return [getattr(m, k).stats for m in mods for k in ("integrate", "peaks")]
+    return [getattr(m, k).stats for m in mods for k in ("integrate", "peaks", "peaks_lanes") if hasattr(m, k)]

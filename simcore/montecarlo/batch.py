@@ -4,8 +4,8 @@ The kernel (simcore.integrate) is the same compiled function for every run (diff
 tables and winds are just different arrays) and releases the GIL, so `threads > 1` runs
 several runs at once in one process. A run whose traces are not kept runs peaks-only
 (simcore/montecarlo/peaks.py: no output arrays, no traces) in every case that allows it,
-with LANES > 1 that many runs of a thread's share at a time in lockstep (`lanes_peaks`,
-simcore/integrate/lanes.py);
+with LANES > 1 that many runs of a thread's share at a time in lockstep (`lanes_peaks`:
+the generated lanes kernel, simcore/integrate/generated_lanes.py, vectorised over the runs);
 kept runs, and runs that fail there, take the full path (traces, then peaks), which also
 words the failure. A run whose integration fails is recorded with its reason; it does not
 stop the batch.
@@ -13,6 +13,7 @@ stop the batch.
 
 from __future__ import annotations
 
+import os
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ import numpy as np
 from simcore.analysis.loads import Loads
 from simcore.analysis.peaks import peaks
 from simcore.integrate import generated
+from simcore.integrate.generated_lanes import LANE_STRIDE, supports
 from simcore.integrate.lanes import rk4_peaks_lanes
 from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.rk4 import rk4_integrate
@@ -81,13 +83,35 @@ def signal_maps(study: Study, models: dict[str, CompiledModel]) -> dict[str, Sig
 
 
 MAPS_KEPT = 16
-LANES = 1
-"""Peaks-only runs integrated together per kernel call (`lanes_peaks`, integrate/lanes.py); 1:
-each run alone. Picked by tools/bench_lanes.py on the 2-core AMD EPYC (AVX-512) this was
-written on: the lockstep kernel equals the single runs bit for bit but was slower per run at
-8 and 16 lanes (0.65-0.8x) and only 0.9-1.3x at 32, and the batch with lanes of 8, 16 and 32
-ran at 0.8, 0.77 and 0.67 times the rate of single runs (docs/performance.md); set it (e.g. 8)
-where the bench says lanes win."""
+LANES = LANE_STRIDE
+"""Peaks-only runs of a thread's share integrated together per kernel call (`lanes_peaks`):
+16 lanes of the generated lanes kernel (integrate/generated_lanes.py), which
+tools/bench_montecarlo.py measures against single runs (docs/performance.md)."""
+GENERIC_LANES = 1
+"""The same with SIMCORE_KERNELS=generic: 1, each run alone (the generic lockstep kernel,
+integrate/lanes.py, ran slower per run than single runs: docs/performance.md)."""
+LANES_ENV = "SIMCORE_LANES"
+"""Environment variable: the runs per lanes call (1 .. LANE_STRIDE; default LANES), e.g. 1 to
+run every peaks-only run alone (inherited by Dask workers started after it is set)."""
+
+
+def lanes_per_group() -> int:
+    """Peaks-only runs per lanes call: GENERIC_LANES with SIMCORE_KERNELS=generic, else
+    $SIMCORE_LANES or LANES; ValueError naming the variable if it is not 1 .. LANE_STRIDE."""
+    if generated.mode() == "generic":
+        return GENERIC_LANES
+    text = os.environ.get(LANES_ENV, "").strip()
+    if not text:
+        return LANES
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if not 1 <= n <= LANE_STRIDE:
+        raise ValueError(f"environment variable {LANES_ENV}={text!r}: expected a whole number from 1 to {LANE_STRIDE}")
+    return n
+
+
 _MAPS: dict[int, tuple[CompiledModel, SignalMap]] = {}
 
 
@@ -141,9 +165,10 @@ def run_batch(study: Study, run_ids, models: dict[str, CompiledModel] | None = N
     run_ids = np.asarray(list(run_ids), dtype=np.int64)
     keep = set(study.keep_traces)
     drawn = draws(study, run_ids.tolist()) if run_ids.size else []
-    # peaks-only runs in groups of LANES (a group's runs in lockstep), the others one by one
-    free = [i for i in range(run_ids.size) if maps is not None and int(run_ids[i]) not in keep] if LANES > 1 else []
-    tasks = [free[a:a + LANES] for a in range(0, len(free), LANES)]
+    # peaks-only runs in groups of `lanes_per_group` (a group's runs in lockstep), the others one by one
+    lanes = lanes_per_group()
+    free = [i for i in range(run_ids.size) if maps is not None and int(run_ids[i]) not in keep] if lanes > 1 else []
+    tasks = [free[a:a + lanes] for a in range(0, len(free), lanes)]
     tasks += [[i] for i in sorted(set(range(run_ids.size)) - set(free))]
     job = lambda g: (run_group(study, models, [int(run_ids[i]) for i in g], [drawn[i] for i in g], maps)  # noqa: E731
                      if len(g) > 1 else [run_one(study, models, int(run_ids[g[0]]), int(run_ids[g[0]]) in keep,
@@ -195,19 +220,25 @@ def kernel_cache_stats() -> dict[str, int]:
 
 
 def prepare_kernels(study: Study, say=None) -> int:
-    """Compile (or load) the generated peaks-only kernel of each case pattern of the study in
-    this process before its runs (integrate/generated.py), so that workers and threads load it
-    from Numba's cache; `say(text)` is told before each compilation. Returns how many compiled."""
+    """Compile (or load) the generated peaks-only kernels of each case pattern of the study in
+    this process before its runs (integrate/generated.py: the single-run kernel, and with
+    lanes (`lanes_per_group` > 1) the lanes kernel where the pattern has one), so that workers and threads load
+    them from Numba's cache; `say(text)` is told before each compilation. Returns how many
+    compiled."""
     if generated.mode() == "generic":
         return 0
     compiled = 0
     for case, model in base_models(study).items():
         p = generated.cached_pattern(model)
-        if not generated.is_ready(p, "peaks"):
+        for kernel, what in (("peaks", "peaks-only kernel"), ("peaks_lanes", "lanes kernel")):
+            if kernel == "peaks_lanes" and (lanes_per_group() < 2 or not supports(p)):
+                continue
+            if generated.is_ready(p, kernel):
+                continue
             if say is not None:
-                say(f"compiling the peaks-only kernel of case {case} (once per case pattern) ...")
+                say(f"compiling the {what} of case {case} (once per case pattern) ...")
             try:
-                compiled += generated.prepare(model, "peaks")
+                compiled += generated.prepare(model, kernel)
             except (OSError, ImportError) as exc:  # the runs take the generic kernel (`generated.choose`)
                 if say is not None:
                     say(f"the generated kernels are not available ({exc}): the generic kernels run")

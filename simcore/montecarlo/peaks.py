@@ -17,10 +17,12 @@ instants as the full path, so the peaks are the full path's (`analysis.peaks.pea
 rounding. A run that blows up, leaves the scenario's [limits] or cannot use the kernel
 returns None: the batch reruns it on the full path, which reports it as before.
 
-`lanes_peaks` runs several dispersed models of one case at once through
-`integrate.lanes.rk4_peaks_lanes` (lockstep lanes: each run steps as its single run does,
-so its peaks are `case_peaks`'s bit for bit); a model that cannot share the others' grid,
-layout, rows or parameters, and a lane that stops, take `case_peaks`.
+`lanes_peaks` runs several dispersed models of one case at once (lockstep lanes: each run
+steps as its single run does, so its peaks are `case_peaks`'s bit for bit) through the
+generated lanes kernel of the case's pattern (integrate/generated_lanes.py, vectorised over
+the runs), or with SIMCORE_KERNELS=generic through `integrate.lanes.rk4_peaks_lanes`; a
+model that cannot share the others' grid, layout, rows or parameters, the runs of a pattern
+without a generated lanes kernel, and a lane that stops, take `case_peaks`.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ import numpy as np
 from simcore import jit_cache
 from simcore.analysis.loads import case_loads, load_signals
 from simcore.analysis.peaks import Peak, summary_names
-from simcore.integrate import generated
+from simcore.integrate import generated, generated_lanes
 from simcore.integrate.common import OK
 from simcore.integrate.lanes import lane_breakpoints, rk4_peaks_lanes
 from simcore.integrate.peaks import rk4_peaks
@@ -208,7 +210,7 @@ def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
         else:
             groups.setdefault(_lane_key(m), []).append(i)
     for members in groups.values():
-        if len(members) < 2:
+        if len(members) < 2 or lanes_kernel([models[i] for i in members]) is False:
             single += members
             continue
         try:
@@ -225,17 +227,45 @@ def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
     return out
 
 
+def lanes_kernel(models: list[CompiledModel]):
+    """How `lanes_group` runs these models of one case: (generated module, pattern) of the
+    generated lanes kernel (integrate/generated_lanes.py: a supported pattern covering every
+    model, at most LANE_STRIDE of them), None for `rk4_peaks_lanes` (SIMCORE_KERNELS=generic),
+    or False when neither pays and the runs go one by one (`case_peaks`)."""
+    if generated.mode() == "generic":
+        return None
+    p = generated.cached_pattern(models[0])
+    if (not generated_lanes.supports(p) or len(models) > generated_lanes.LANE_STRIDE
+            or not all(generated.covers(p, m) for m in models[1:])):
+        return False
+    try:
+        return generated.kernels(p), p
+    except (OSError, ImportError) as exc:  # no writable kernel directory: one by one, as `generated.choose`
+        generated.unusable(exc)
+        return False
+
+
+lockstep_steps = [0]
+"""Steps the generated lanes kernel has taken in lockstep in this process (its lane loops;
+the steps that some lane splits at a breakpoint go lane by lane): a diagnostic."""
+
+
 def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
                 ) -> tuple[list[dict[str, Peak] | None], np.ndarray]:
     """(the peaks of each, None for a lane that stopped; each lane's status, integrate.common /
-    peaks codes) of compatible models (`_lane_key`, a grid the step tiles) by `rk4_peaks_lanes`."""
+    peaks codes) of compatible models (`_lane_key`, a grid the step tiles) by the generated
+    lanes kernel of their pattern, or `rk4_peaks_lanes` when there is none (`lanes_kernel`)."""
     jit_cache.ensure_consistent_once()
     integ, first = scenario.integrator, models[0]
     n_out, every, _ = output_grid(first, integ, scenario.output_rate_hz)
     nl, n = len(models), len(smap.names)
+    gen = lanes_kernel(models)
     arrays = [m.system.kernel_arrays() for m in models]
     tg, rows = arrays[0][0], arrays[0][4]
-    gq, hq, eq = (_stacked([a[k] for a in arrays]) for k in (1, 2, 3))
+    if gen:
+        gcs, hcs, gcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer)
+    else:
+        gq, hq, eq = (_stacked([a[k] for a in arrays]) for k in (1, 2, 3))
     nw = np.array([m.wind_t.size for m in models], dtype=np.int64)
     wt = np.zeros((nl, int(nw.max())))
     wv = np.zeros_like(wt)
@@ -250,9 +280,17 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
     h, a = integ.step_s, 0
     while a < n_out - 1:
         b = min(n_out - 1, a + per_piece)
-        n_ok = rk4_peaks_lanes(tg, gq, hq, eq, rows, wt, wv, nw, bps, first.layout, first.params, x,
-                               first.t0 + a * every * h, h, (b - a) * every, every, a == 0, smap.ptr, smap.index,
-                               smap.coef, smap.ref, smap.lim, best, val, tim, x_end, status)
+        t_a, steps = first.t0 + a * every * h, (b - a) * every
+        if gen:
+            n_ok, fast = gen[0].peaks_lanes(tg, eq, wt, wv, nw, bps, first.layout, first.params, x, t_a, h, steps,
+                                            every, a == 0, smap.ptr, smap.index, smap.coef, smap.ref, smap.lim, best,
+                                            val, tim, x_end, status, gcs, hcs, gcl)
+            lockstep_steps[0] += fast
+            generated.mark_ready(gen[1], "peaks_lanes")
+        else:
+            n_ok = rk4_peaks_lanes(tg, gq, hq, eq, rows, wt, wv, nw, bps, first.layout, first.params, x, t_a, h,
+                                   steps, every, a == 0, smap.ptr, smap.index, smap.coef, smap.ref, smap.lim, best,
+                                   val, tim, x_end, status)
         if n_ok == 0:
             break
         x, a = x_end.copy(), b
@@ -261,20 +299,24 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
             for l in range(nl)], status
 
 
-STACK_BUFFERS_KEPT = 6
-"""Stacking buffers kept per thread (one per table shape: three per case)."""
+STACK_BUFFERS_KEPT = 16
+"""Stacking buffers kept per thread (one per table shape: three or four per case)."""
 _BUFFERS = threading.local()
 
 
 def _stacked(tables: list[np.ndarray]) -> np.ndarray:
     """np.stack(tables) (lane-major, a plain copy) into a buffer this thread keeps for the shape:
     a fresh 30 MB array costs about ten times the copy in page faults (measured)."""
+    return np.stack(tables, out=_buffer((len(tables), *tables[0].shape)))
+
+
+def _buffer(shape: tuple) -> np.ndarray:
+    """An array of `shape` (contents undefined) that this thread keeps for the shape."""
     kept = _BUFFERS.__dict__.setdefault("by_shape", {})
-    shape = (len(tables), *tables[0].shape)
     buf = kept.pop(shape, None)
     if buf is None:
         buf = np.empty(shape)
     kept[shape] = buf  # the most recent last
     while len(kept) > STACK_BUFFERS_KEPT:
         del kept[next(iter(kept))]
-    return np.stack(tables, out=buf)
+    return buf

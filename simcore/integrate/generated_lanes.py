@@ -1,0 +1,303 @@
+"""Lockstep lanes of the generated kernels: `peaks_lanes`, the generated `peaks` for up to
+LANE_STRIDE dispersed runs of one case pattern in one call, vectorised over the runs.
+
+The lanes' states, stage slopes, winds and G live lanes-last in flat scratch arrays (entry
+i of lane l at i * LANE_STRIDE + l, the offsets literal in the text), and each RK4 stage
+is one loop over the lanes whose body is the stage's straight-line code of the single run
+(`generated._stage`: y = G z over G's nonzero entries, the rows of dx, the actuator). The
+loop is what LLVM's loop vectoriser turns into SIMD code over the lanes; it does so only
+when (measured on Numba 0.68 / LLVM 15, docs/performance.md): the trip count is not a
+small compile-time constant (the lane count is an argument), the body holds no call or
+branch that it cannot turn into selects (the actuator's order-1 law and stops are written
+with min/max, which Numba lowers as selects and which equal `equations.clamp` bit for
+bit), and the body has at most about 200 memory accesses (so one loop per stage, not one
+per step: the whole step in one loop, over 700 accesses, stays scalar).
+
+Each lane computes what its single run computes, in the same order, so the same bits: a
+step in which no lane has a breakpoint inside it (the common case) is taken by the lane
+loops, with every lane on the same grid piece (the shared grid) and its own wind interval
+and wind values (looked up per lane, as `generated.advance` does); a step that some lane
+splits at a breakpoint is taken lane by lane by the single run's `advance`; the outputs
+(every out_every steps) are each lane's `output` and `observe`. A lane that blows up (the
+`common.blown_up` rule) or leaves a signal limit gets that status and is frozen (state
+zeroed, no longer observed), as in integrate/lanes.py; the batch reruns its run on the
+single-run path, which words the failure.
+
+Generated for patterns with a first-order actuator and without gust penetration (every
+bundled case); other patterns run `integrate.lanes.rk4_peaks_lanes` or single runs.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from simcore.integrate.rk4 import RK4_B
+
+LANE_STRIDE = 16
+"""Lanes per call at most (the stride of the lanes-last scratch: the runs of a Monte Carlo
+group, montecarlo/batch.py)."""
+
+
+def supports(p) -> bool:
+    """True if pattern p gets the lanes kernel: a first-order actuator, no gust penetration."""
+    return p.order == 1 and p.pen == 0
+
+
+def _laned(line: str, stride: int) -> str:
+    """A stage line with G's entries read lane l's column: g[m] -> g[m * stride + l]."""
+    return re.sub(r"\b(G[ABC])\[(\d+)\]", lambda m: f"{m.group(1)}[{int(m.group(2)) * stride} + l]", line)
+
+
+def _stage_loop(p, idx, st: int, g: str, wind: int) -> list[str]:
+    """The lines of lane-loop function stage{st}: stage st of every lane (slopes into K)."""
+    from simcore.integrate.generated import _stage
+
+    n, L = p.nx, LANE_STRIDE
+    frac = {2: "0.5", 3: "0.5", 4: "1.0"}
+    body = []
+    for i in range(n):
+        if st == 1:
+            body.append(f"z{i}_{st} = X[{i * L} + l]")
+        else:
+            body.append(f"z{i}_{st} = X[{i * L} + l] + {frac[st]} * hh * K[{((st - 2) * n + i) * L} + l]")
+    body.append(f"w0_{st} = W[{wind * L} + l]")
+    for line in _stage(p, idx, "z{}_" + str(st), st, g):
+        m = re.match(r"(k\d_\d+), unused_\d+ = actuator\(order, (\w+), 0\.0, (\w+), tau", line)
+        if m:  # equations.actuator, order 1: clamp((clamp(beta_c, blim) - beta) / tau, rlim)
+            slope, beta, command = m.groups()
+            line = f"{slope} = min(max((min(max({command}, -blim), blim) - {beta}) / tau, -rlim), rlim)"
+        body.append(_laned(line, L))
+    body += [f"K[{((st - 1) * n + i) * L} + l] = k{st}_{i}" for i in range(n)]
+    return ["", "", "@njit(**LEAF)", f"def stage{st}(nl, hh, X, K, W, {g}, tau, blim, rlim):",
+            f'    """RK4 stage {st} (common.stage) of lanes 0..nl-1: states X, slopes K, winds W, G {g}."""',
+            "    for l in range(nl):"] + ["        " + b for b in body]
+
+
+def _update_loop(p) -> list[str]:
+    """The lines of `update`: x += hh (b1 k1 + ... + b4 k4), the actuator's stops, per lane."""
+    n, L, o = p.nx, LANE_STRIDE, p.oact
+    b = [repr(float(v)) for v in RK4_B]
+    body = []
+    for i in range(n):
+        k = [f"K[{(s * n + i) * L} + l]" for s in range(4)]
+        new = f"X[{i * L} + l] + hh * ({b[0]} * {k[0]} + {b[1]} * {k[1]} + {b[2]} * {k[2]} + {b[3]} * {k[3]})"
+        # equations.limit_actuator, order 1: clamp(beta, blim)
+        body.append(f"X[{i * L} + l] = " + (f"min(max({new}, -blim), blim)" if i == o else new))
+    return ["", "", "@njit(**LEAF)", "def update(nl, hh, X, K, blim):",
+            '    """The RK4 combination and the actuator stops (rk4._rk4_substep) of lanes 0..nl-1."""',
+            "    for l in range(nl):"] + ["        " + x for x in body]
+
+
+_DRIVER = '''
+
+LANES = {stride}
+
+
+@njit(**LEAF)
+def lane_in(l, X, G, xl, gl):
+    """Lane l of the states X and of G (lanes-last) into xl, gl."""
+    for i in range(xl.shape[0]):
+        xl[i] = X[i * LANES + l]
+    for k in range(gl.shape[0]):
+        gl[k] = G[k * LANES + l]
+
+
+@njit(**LEAF)
+def lane_out(l, X, G, xl, gl):
+    """xl, gl into lane l of the states X and of G."""
+    for i in range(xl.shape[0]):
+        X[i * LANES + l] = xl[i]
+    for k in range(gl.shape[0]):
+        G[k * LANES + l] = gl[k]
+
+
+@njit(**LEAF)
+def lane_freeze(l, X, n):
+    for i in range(n):
+        X[i * LANES + l] = 0.0
+
+
+@njit(**LEAF)
+def lanes_guard(nl, n, X, status):
+    """The `common.blown_up` rule per lane still OK: NON_FINITE and frozen if it breaks it.
+    Returns the lanes still OK."""
+    n_ok = 0
+    for l in range(nl):
+        if status[l] != OK:
+            continue
+        good = True
+        for i in range(n):
+            good = good and abs(X[i * LANES + l]) < BLOWUP
+        if good:
+            n_ok += 1
+        else:
+            status[l] = NON_FINITE
+            lane_freeze(l, X, n)
+    return n_ok
+
+
+@njit(**LEAF)
+def lanes_interp(gcl, ig, s2, s4, gb, gc):
+    """G of every lane at s2 and s4 (s) into the piece ig, into gb and gc (lanes-last)."""
+    for m in range(gb.shape[0]):
+        c0, c1, c2 = gcl[ig, 0, m], gcl[ig, 1, m], gcl[ig, 2, m]
+        gb[m] = c0 + s2 * (c1 + s2 * c2)
+        gc[m] = c0 + s4 * (c1 + s4 * c2)
+
+
+@njit(**LEAF)
+def lanes_output(t, l, ig, iw, X, G, xl, dxl, auxl, gl, el, tg, gcs, hcs, eq, wt, wv, nw, layout, params, look, ptr,
+                 index, coef, ref, lim, best, val, tim, s, hit):
+    """Lane l's `output` at t (s) on grid piece ig, wind interval iw, then its `observe` if
+    `look`; G's lane l left holding the system at t, as the single run's. True if a bounded
+    signal left its limit."""
+    lane_in(l, X, G, xl, gl)
+    output(t, ig, iw, xl, dxl, auxl, tg, gcs[l], hcs[l], eq[l], wt[l, :nw[l]], wv[l, :nw[l]], layout, params, gl,
+           el)
+    lane_out(l, X, G, xl, gl)
+    return look and observe(t, xl, dxl, auxl, ptr, index, coef, ref, lim, best[l], val[l], tim[l], s, hit)
+
+
+@njit(cache=True, nogil=True)
+def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out_every, first, ptr, index, coef,
+                ref, lim, best, val, tim, x_end, status, gcs, hcs, gcl):
+    """`peaks` for nl <= LANES lanes (generated_lanes module docstring), as integrate.lanes.rk4_peaks_lanes
+    takes them: states x0 (nx, nl), lane l's extras eq[l], wind table wt[l, :nw[l]] (s),
+    wv[l, :nw[l]] (m/s), breakpoints bps[l] (s, padded with inf), its compact tables gcs[l],
+    hcs[l] (`generated.compact_tables`) and all lanes' G table lanes-last gcl (pieces, 3,
+    entries * LANES); best, val, tim (nl, signals), x_end (nx, nl), status (nl: OK on entry
+    for the lanes to run). Returns (the number of lanes still OK, the steps taken by the lane
+    loops; the others were taken lane by lane)."""
+    n, nl = x0.shape
+    L = LANES
+    nk = gcl.shape[2]
+    X, K, W = np.zeros(n * L), np.zeros(4 * n * L), np.zeros(3 * L)
+    G3 = np.zeros((3, nk))
+    xl, dxl, fail = np.empty(n), np.empty(n), np.empty(n)
+    auxl, el = np.empty(A_SIZE), np.empty(eq.shape[3])
+    gl, gl2 = np.empty(nk // L), np.empty(nk // L)
+    s = np.empty(ref.shape[0])
+    hit = np.zeros(ref.shape[0], dtype=np.bool_)
+    ig, iw, ib = np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64)
+    ig2, iw2, ib2 = np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64)
+    tau, blim, rlim = params[P_TAU], params[P_BLIM], params[P_RLIM]
+    eps = 0.0
+    for l in range(nl):
+        ig[l], iw[l], ib[l], eps = rk4_start(tg, wt[l, :nw[l]], bps[l], t0, h)
+        for i in range(n):
+            X[i * L + l] = x0[i, l]
+    nbp = bps.shape[1]
+    n_ok = lanes_guard(nl, n, X, status)
+    ia = np.int64(0)
+    n_fast = 0
+    for l in range(nl):
+        if status[l] == OK and lanes_output(t0, l, ig[l], iw[l], X, G3[ia], xl, dxl, auxl, gl, el, tg, gcs, hcs,
+                                            eq, wt, wv, nw, layout, params, first, ptr, index, coef, ref, lim, best,
+                                            val, tim, s, hit):
+            status[l] = EXCEEDED
+            lane_freeze(l, X, n)
+            n_ok -= 1
+    for k in range(n_steps):
+        if n_ok == 0:
+            break
+        ta = t0 + k * h
+        tb = t0 + (k + 1) * h
+        tm = 0.5 * (ta + tb)
+        fast = True
+        g0 = np.int64(-1)
+        for l in range(nl):  # every running lane takes the step whole, on one grid piece
+            if status[l] != OK:
+                continue
+            te, ib2[l], last = substep_end(ib[l], bps[l], tb, eps)
+            ig2[l] = find_interval(tg, tm, ig[l])
+            iw2[l] = find_interval(wt[l, :nw[l]], tm, iw[l])
+            fast = fast and last and (g0 < 0 or ig2[l] == g0)
+            g0 = ig2[l]
+        if fast:
+            hh = tb - ta
+            for l in range(nl):
+                if status[l] != OK:
+                    continue
+                ib[l], ig[l], iw[l] = ib2[l], ig2[l], iw2[l]
+                wtl, wvl, j = wt[l, :nw[l]], wv[l, :nw[l]], iw[l]
+                W[l] = wind_at(wtl, wvl, wind_interval(wtl, ta, j), ta)
+                W[L + l] = wind_at(wtl, wvl, wind_interval(wtl, ta + 0.5 * hh, j), ta + 0.5 * hh)
+                W[2 * L + l] = wind_at(wtl, wvl, wind_interval(wtl, ta + 1.0 * hh, j), ta + 1.0 * hh)
+            ga, gb, gc = G3[ia], G3[(ia + 1) % 3], G3[(ia + 2) % 3]
+            lanes_interp(gcl, g0, ta + 0.5 * hh - tg[g0], ta + 1.0 * hh - tg[g0], gb, gc)
+            stage1(nl, hh, X, K, W, ga, tau, blim, rlim)
+            stage2(nl, hh, X, K, W, gb, tau, blim, rlim)
+            stage3(nl, hh, X, K, W, gb, tau, blim, rlim)
+            stage4(nl, hh, X, K, W, gc, tau, blim, rlim)
+            update(nl, hh, X, K, blim)
+            ia = (ia + 2) % 3
+            n_ok = lanes_guard(nl, n, X, status)
+            n_fast += 1
+        else:  # a lane splits this step at a breakpoint: each lane by the single run's advance
+            for l in range(nl):
+                if status[l] != OK:
+                    continue
+                lane_in(l, X, G3[ia], xl, gl)
+                st, _, _, ib[l], ig[l], iw[l] = advance(k, k + 1, t0, h, ib[l], ig[l], iw[l], eps, xl, fail, tg,
+                                                        gcs[l], eq[l], wt[l, :nw[l]], wv[l, :nw[l]], bps[l],
+                                                        params, gl, el, gl2)
+                lane_out(l, X, G3[ia], xl, gl)
+                if st != OK:
+                    status[l] = NON_FINITE
+                    lane_freeze(l, X, n)
+                    n_ok -= 1
+        if (k + 1) % out_every == 0:
+            for l in range(nl):
+                if status[l] != OK:
+                    continue
+                if lanes_output(tb, l, find_interval(tg, tb, ig[l]), find_interval(wt[l, :nw[l]], tb, iw[l]), X,
+                                G3[ia], xl, dxl, auxl, gl, el, tg, gcs, hcs, eq, wt, wv, nw, layout, params, True,
+                                ptr, index, coef, ref, lim, best, val, tim, s, hit):
+                    status[l] = EXCEEDED
+                    lane_freeze(l, X, n)
+                    n_ok -= 1
+    for i in range(n):
+        for l in range(nl):
+            x_end[i, l] = X[i * L + l]
+    return n_ok, n_fast
+'''
+
+
+def lanes_source(p, idx) -> str:
+    """The lanes part of pattern p's generated module ('' if `supports` is False)."""
+    if not supports(p):
+        return ""
+    lines = []
+    for st, g, wind in ((1, "GA", 0), (2, "GB", 1), (3, "GB", 1), (4, "GC", 2)):
+        lines += _stage_loop(p, idx, st, g, wind)
+    lines += _update_loop(p)
+    return "\n".join(lines) + "\n" + _DRIVER.replace("{stride}", str(LANE_STRIDE))
+
+
+def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(gcs, hcs, gcl, eqs) of `peaks_lanes` for the lanes' compiled models (one pattern p):
+    each lane's compact tables stacked lane-major, G's lanes-last (pieces, 3, entries *
+    LANE_STRIDE; lanes beyond len(models) zero) and the lanes' extras tables stacked.
+    stacked(shape) -> an array to fill (default np.empty; montecarlo/peaks.py passes buffers
+    it keeps per thread: a fresh array of some MB costs more in page faults than the copy)."""
+    from simcore.integrate.generated import entry_index
+
+    stacked = stacked or np.empty
+    nl = len(models)
+    gq0, hq0, eq0 = models[0].system.gq, models[0].system.hq, models[0].system.eq
+    gj, gr = entry_index(p.entries)
+    hj, hr = entry_index(p.hentries)
+    gcs = stacked((nl, gq0.shape[0], 3, gj.size))
+    hcs = stacked((nl, hq0.shape[0], 3, hj.size))
+    eqs = stacked((nl, *eq0.shape))
+    gcl = stacked((gq0.shape[0], 3, gj.size, LANE_STRIDE))
+    gcl[..., nl:] = 0.0
+    for l, m in enumerate(models):
+        system = m.system
+        gcs[l] = system.gq[:, :, gj, gr]
+        hcs[l] = system.hq[:, :, hj, hr]
+        eqs[l] = system.eq
+        gcl[..., l] = gcs[l]
+    return gcs, hcs, gcl.reshape(gq0.shape[0], 3, gj.size * LANE_STRIDE), eqs

@@ -1,0 +1,152 @@
+"""The generated lanes kernel (simcore/integrate/generated_lanes.py): each lane of a lockstep
+call equals its single run (the generated `peaks`, itself equal to the generic kernels) bit
+for bit, on the synthetic study's patterns, whose dispersed runs differ in their gust onsets
+(their breakpoints: those steps go lane by lane, the rest in lockstep) and in every vehicle
+parameter; a lane that leaves a limit or blows up stops alone; the actuator law written for
+the lane loops (min/max) equals `equations.actuator` and `limit_actuator` bit for bit, NaN,
+signed zeros and the stops included."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from builders import study_dict, write_study
+from simcore.integrate import generated, generated_lanes
+from simcore.integrate.common import NON_FINITE, OK
+from simcore.integrate.peaks import EXCEEDED
+from simcore.model.equations import actuator, limit_actuator
+from simcore.montecarlo import batch, peaks as mc_peaks
+from simcore.montecarlo.batch import base_models, run_batch, signal_maps
+from simcore.montecarlo.dispersion import dispersed_model, draws
+from simcore.montecarlo.peaks import case_peaks, lanes_group, lanes_kernel, lanes_peaks
+from simcore.montecarlo.study import load_study
+from test_lanes import _assert_same, _refined_wind
+
+pytestmark = pytest.mark.generated_kernels
+
+
+@pytest.fixture(autouse=True)
+def _generated(monkeypatch):
+    monkeypatch.setenv(generated.MODE_ENV, "auto")
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    study = load_study(write_study(tmp_path_factory.mktemp("lanes")))
+    models = base_models(study)
+    return study, models, signal_maps(study, models)
+
+
+def _runs(study, base, ids):
+    return [dispersed_model(base, study, v) for v in draws(study, list(ids))]
+
+
+@pytest.mark.parametrize("case", ["rigid_slosh", "elastic_slosh"])
+def test_every_lane_equals_its_single_run_bit_for_bit(synthetic, case):
+    study, models, maps = synthetic
+    smap = maps[case]
+    runs = _runs(study, models[case], range(6))
+    runs.append(_refined_wind(runs[0]))  # another wind-table length
+    assert len({tuple(m.kernel_breakpoints) for m in runs[:6]}) == 6  # every gust onset its own breakpoints
+    gen = lanes_kernel(runs)
+    assert gen and generated_lanes.supports(gen[1])  # the generated lanes kernel, not the generic one
+    single = [case_peaks(study.scenario, m, smap) for m in runs]
+    before = mc_peaks.lockstep_steps[0]
+    found, status = lanes_group(study.scenario, runs, smap)
+    n_steps = int(round((runs[0].t1 - runs[0].t0) / study.scenario.integrator.step_s))
+    lockstep = mc_peaks.lockstep_steps[0] - before
+    assert 0.95 * n_steps < lockstep < n_steps  # mostly in lockstep; the breakpoint steps lane by lane
+    assert status.tolist() == [OK] * len(runs)
+    for i, (f, s) in enumerate(zip(found, single)):
+        _assert_same(f, s, (case, i))
+    assert abs(single[0]["attitude_deg"].value) > 1e-4  # a response, not zeros
+
+
+def test_a_stopped_lane_stops_alone(synthetic):
+    study, models, maps = synthetic
+    case = "elastic_slosh"
+    smap = maps[case]
+    values = draws(study, range(4))
+    unstable = dict(values[1], gain_scale=-2.0)  # the attitude loop's sign reversed: diverges
+    runs = [dispersed_model(models[case], study, v) for v in (values[0], unstable, values[2], values[3])]
+    runs[3] = runs[3].replace(x0=np.full(runs[3].x0.shape, 1e21))  # over the blow-up bound from the start
+    free = replace(smap, lim=np.full(smap.lim.shape, np.inf))
+    nominal = max(abs(case_peaks(study.scenario, runs[i], free)["attitude_deg"].value) for i in (0, 2))
+    k = smap.names.index("attitude_deg")  # bounded at 5x the nominal runs' peak: the diverging run leaves it
+    bounded = replace(smap, lim=np.where(np.arange(smap.lim.size) == k, 5.0 * nominal, np.inf))
+    single = [case_peaks(study.scenario, m, bounded) for m in runs]
+    assert single[1] is None and single[3] is None and single[0] is not None
+    found, status = lanes_group(study.scenario, runs, bounded)
+    assert status.tolist() == [OK, EXCEEDED, OK, NON_FINITE]
+    assert found[1] is None and found[3] is None
+    for i in (0, 2):
+        _assert_same(found[i], single[i], i)
+    assert lanes_peaks(study.scenario, runs, bounded)[1] is None  # as case_peaks: the full path reruns it
+
+
+def _pattern():
+    """Two states, the actuator's (1) driven by a command that is a copy of z_0; no G entries."""
+    return generated.Pattern(nx=2, oact=1, order=1, pen=0, nz=3, nd=4, ne=1, rows=(-2, -1), entries=(), hentries=())
+
+
+def _compiled(expr: str, args: str):
+    """An njit function of `args` returning the expression `expr` (text of the generated code)."""
+    namespace: dict = {}
+    exec(compile(f"from numba import njit\n\n@njit\ndef f({args}):\n    return {expr}\n", "<lane law>", "exec"),
+         namespace)
+    return namespace["f"]
+
+
+def test_the_lane_actuator_law_equals_the_actuator_bit_for_bit():
+    stage = [line.strip() for line in generated_lanes._stage_loop(_pattern(), {}, 1, "GA", 0)]
+    law = [line.split(" = ", 1)[1] for line in stage if line.startswith("k1_1 = ")]
+    assert law == ["min(max((min(max(z0_1, -blim), blim) - z1_1) / tau, -rlim), rlim)"]
+    update = [line.strip() for line in generated_lanes._update_loop(_pattern()) if "X[16 + l] = " in line]
+    assert len(update) == 1 and update[0].startswith("X[16 + l] = min(max(X[16 + l] + hh * (")
+    slope = _compiled(law[0], "z0_1, z1_1, tau, blim, rlim")
+    stop = _compiled("min(max(beta, -blim), blim)", "beta, blim")
+    values = [np.nan, -np.inf, -3.0, -0.5, -0.1, -0.0, 0.0, 1e-300, 0.1, 0.5, 3.0, np.inf]
+    tau, blim, rlim = 0.05, 0.1, 0.5
+    for command, beta in itertools.product(values, values):
+        want = actuator(1, beta, 0.0, command, tau, 0.0, 0.0, blim, rlim)[0]
+        got = slope(command, beta, tau, blim, rlim)
+        assert np.array_equal(got, want, equal_nan=True) and (np.isnan(want) or np.signbit(got) == np.signbit(want)), (command, beta)
+    for beta in values:
+        want = limit_actuator(1, beta, 0.0, blim, rlim)[0]
+        got = stop(beta, blim)
+        assert np.array_equal(got, want, equal_nan=True) and (np.isnan(want) or np.signbit(got) == np.signbit(want)), beta
+
+
+def test_which_runs_take_the_lanes_kernel(synthetic, make_scenario, monkeypatch):
+    study, models, maps = synthetic
+    runs = _runs(study, models["rigid_slosh"], range(3))
+    assert lanes_kernel(runs)
+    assert lanes_kernel(runs * 6) is False  # more runs than lanes
+    pen = make_scenario(edit_scenario=lambda s: s["wind"].update(gust_penetration=True)).compile("rigid_slosh")
+    assert not generated_lanes.supports(generated.pattern_of(pen)) and lanes_kernel([pen, pen]) is False
+    monkeypatch.setenv(generated.MODE_ENV, "generic")
+    assert lanes_kernel(runs) is None  # the generic lockstep kernel (integrate/lanes.py)
+    assert batch.lanes_per_group() == batch.GENERIC_LANES
+
+
+def test_a_batch_in_lanes_equals_the_batch_of_single_runs(synthetic, monkeypatch):
+    study, models, _ = synthetic
+    ids = range(20, 31)  # no kept run: one lanes call per thread's share
+    assert batch.lanes_per_group() == generated_lanes.LANE_STRIDE
+    fast = run_batch(study, ids, models, threads=2)
+    monkeypatch.setenv(batch.LANES_ENV, "1")
+    assert batch.lanes_per_group() == 1
+    alone = run_batch(study, ids, models, threads=2)
+    assert not fast.failed.any()
+    for case in fast.peaks:
+        for name, (v, t) in fast.peaks[case].items():
+            np.testing.assert_array_equal(v, alone.peaks[case][name][0])
+            np.testing.assert_array_equal(t, alone.peaks[case][name][1])
+    for bad in ("0", "17", "many"):
+        monkeypatch.setenv(batch.LANES_ENV, bad)
+        with pytest.raises(ValueError, match="SIMCORE_LANES"):
+            batch.lanes_per_group()
