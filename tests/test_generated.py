@@ -184,8 +184,8 @@ def test_a_study_batch_is_the_same_with_either_kernel(tmp_path, monkeypatch):
         for name, (v, t) in a.peaks[case].items():
             np.testing.assert_array_equal(v, b.peaks[case][name][0])
             np.testing.assert_array_equal(t, b.peaks[case][name][1])
-    stats = b.kernel_cache  # the generated kernels were imported and ran
-    assert stats["cache_hits"] + stats["cache_misses"] > 0
+    ran = generated.dispatcher_stats()  # the generated kernels were imported and ran in this process
+    assert sum(sum(st.cache_hits.values()) + sum(st.cache_misses.values()) for st in ran) > 0
     assert any(generated.is_ready(generated.cached_pattern(m), "peaks") for m in base_models(study).values())
 
 

@@ -11,8 +11,9 @@ signal), none of them keeping traces:
   * the peaks-only batch and the four-case study with the generated lanes kernel (the
     default, simcore/integrate/generated_lanes.py), the generated single-run kernel (LANES = 1,
     simcore/integrate/generated.py) and the generic single-run kernel, alternately;
-  * a Dask LocalCluster (one worker process per core, start-up and the results file
-    included) against the local peaks-only batch, elastic_slosh.
+  * a Dask LocalCluster (one worker per core: threads of this process, the default, and
+    worker processes, `--processes`; start-up and the results file included) against the
+    local peaks-only batch of the same runs measured just before it, elastic_slosh.
 Also the first peaks-only run in a fresh process, with an empty Numba cache (the kernel's
 compilation) and with the cache (its load): the batch pays it once, before the hot path.
 Every figure is printed beside its target with "met" or "NOT met", and with the CPU time
@@ -130,12 +131,14 @@ def main() -> None:
                         ab[label, name] = max(ab[label, name], rate(st, ms, min(AB_RUNS, args.runs), threads=cores)[0])
                 finally:
                     os.environ.pop(batch_module.LANES_ENV) if kept is None else os.environ.update({batch_module.LANES_ENV: kept})
-    with tempfile.TemporaryDirectory() as d:
-        start = time.perf_counter()
-        out = run_study(study, Path(d), runs=args.runs, workers=cores, progress=False)
-        dask_wall = time.perf_counter() - start
-    assert out.runs == args.runs
-    ratio = dask_wall / (args.runs / batch)
+    dask = {}
+    for processes in (False, True):  # each against a local batch of the same runs just before it
+        local = args.runs / rate(study, models, args.runs, threads=cores)[0]
+        with tempfile.TemporaryDirectory() as d:
+            start = time.perf_counter()
+            out = run_study(study, Path(d), runs=args.runs, workers=cores, progress=False, processes=processes)
+            dask[processes] = (time.perf_counter() - start, local, out.kernel_cache_misses)
+        assert out.runs == args.runs
     print(f"{args.runs} runs of {full.name}, {full.scenario.t_end_s - full.scenario.t_start_s:g} s each "
           f"(RK4 {full.scenario.integrator.step_s * 1e3:g} ms), {cores} cores")
     print(f"{'figure':<52s}{'measured':>12s}   target{'':<26s}CPU/run  (cores/CPU)")
@@ -153,12 +156,15 @@ def main() -> None:
               f"against {g:.1f} r/s, best of 2 x {min(AB_RUNS, args.runs)} runs)")
         print(f"{f'{label}: generated / generic (single runs)':<52s}{g / c:>8.2f} x     (side by side: {g:.1f} "
               f"against {c:.1f} r/s)")
-    print(f"{f'Dask LocalCluster ({cores} workers, start-up incl.) / local':<52s}{ratio:>8.2f} x     "
-          f"<= {TARGET_DASK_RATIO:g}: {verdict(ratio, TARGET_DASK_RATIO)}   ({dask_wall:.1f} s, "
-          f"{args.runs / dask_wall:.1f} r/s)")
+    for processes, label in ((False, "threads"), (True, "processes")):
+        wall, local, _ = dask[processes]
+        ratio = wall / local
+        goal = f"<= {TARGET_DASK_RATIO:g}: {verdict(ratio, TARGET_DASK_RATIO)}" if not processes else "(--processes)"
+        print(f"{f'Dask LocalCluster ({cores} worker {label}, start-up incl.) / local':<52s}{ratio:>8.2f} x     "
+              f"{goal:<32s}({wall:.1f} s against {local:.1f} s)")
     print(f"peaks-only kernel, first run in a fresh process: {compile_s:.1f} s compiling (empty Numba cache), "
           f"{first_s:.2f} s from the cache (warmed up once, never in the hot path); compilations in the Dask "
-          f"workers' tasks: {out.kernel_cache_misses} (0: the cache was reused)")
+          f"workers' tasks: {dask[False][2]} (threads), {dask[True][2]} (processes; 0: the cache was reused)")
     print(f"(load average {os.getloadavg()[0]:.1f} on {cores} CPUs)")
 
 

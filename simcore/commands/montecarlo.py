@@ -1,4 +1,4 @@
-"""`simcore montecarlo STUDY [--runs N] [--until-ci FRACTION] [--workers W] [--scheduler ADDRESS] [--out DIR]
+"""`simcore montecarlo STUDY [--runs N] [--until-ci FRACTION] [--workers W] [--processes] [--scheduler ADDRESS] [--out DIR]
 [--json] [--resume]`, `simcore montecarlo --report RESULTS.h5 [--plot FILE.png] [--json]`, `simcore montecarlo STUDY
 --replay RUN`. The study format: docs/study_format.md."""
 
@@ -38,7 +38,10 @@ def register(sub) -> None:
                    help="stop once the 95 %% confidence interval of the study's until_ci percentile (default: "
                    "p99.87 of |engine_deflection_deg| in the first case) has a half-width at most FRACTION of "
                    "the percentile (e.g. 0.02); --runs (or the study's runs) is then the most runs")
-    m.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
+    m.add_argument("--workers", type=int, default=None,
+                   help="local Dask workers, threads of this process (default: CPU count)")
+    m.add_argument("--processes", action="store_true",
+                   help="local workers as processes instead of threads (isolation; slower to start)")
     m.add_argument("--scheduler", default=None, metavar="ADDRESS", help="connect to this Dask scheduler instead")
     m.add_argument("--out", type=Path, default=Path("out"), metavar="DIR", help="output directory (default: out)")
     m.add_argument("--resume", action="store_true",
@@ -79,8 +82,10 @@ def montecarlo(args) -> int:
         if args.replay is not None:
             return replay(study, args)
         kw = {"until_ci": until} if until is not None else {}
+        if args.processes and args.scheduler is not None:
+            raise UsageError("--processes: local workers only; with --scheduler the cluster's workers run the study")
         outcome = run_study(study, args.out, runs=args.runs, workers=args.workers, scheduler=args.scheduler,
-                            resume=args.resume, **kw)
+                            resume=args.resume, processes=args.processes, **kw)
     except KeyboardInterrupt as exc:  # Ctrl-C: one line, no traceback; the parts are kept for --resume
         where = getattr(exc, "parts_dir", None)
         print(str(exc) if where is not None else "interrupted", file=sys.stderr, flush=True)

@@ -36,7 +36,7 @@ import tempfile
 import threading
 import warnings
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 from types import ModuleType
 
@@ -104,11 +104,13 @@ def pattern_of(model) -> Pattern:
     return Pattern(*_shape(model), _pairs(nonzero_mask(system.gq)), _pairs(nonzero_mask(system.hq)))
 
 
-def _inside(pairs, shape) -> np.ndarray:
-    mask = np.zeros(shape, dtype=bool)
+@lru_cache(maxsize=64)
+def _outside(pairs, shape) -> np.ndarray:
+    """(shape) bool: True off the entries `pairs` (remembered: a study's runs share a pattern)."""
+    mask = np.ones(shape, dtype=bool)
     if pairs:
         js, rs = np.array(pairs).T
-        mask[js, rs] = True
+        mask[js, rs] = False
     return mask
 
 
@@ -120,8 +122,8 @@ def covers(pattern: Pattern, model) -> bool:
                          pattern.rows):
         return False
     system = model.system
-    return not (np.any(nonzero_mask(system.gq) & ~_inside(pattern.entries, system.gq.shape[2:]))
-                or np.any(nonzero_mask(system.hq) & ~_inside(pattern.hentries, system.hq.shape[2:])))
+    return not (np.any(nonzero_mask(system.gq) & _outside(pattern.entries, system.gq.shape[2:]))
+                or np.any(nonzero_mask(system.hq) & _outside(pattern.hentries, system.hq.shape[2:])))
 
 
 def entry_index(pairs) -> tuple[np.ndarray, np.ndarray]:

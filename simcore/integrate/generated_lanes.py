@@ -182,6 +182,8 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     hit = np.zeros(ref.shape[0], dtype=np.bool_)
     ig, iw, ib = np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64)
     ig2, iw2, ib2 = np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64)
+    j4 = np.full(nl, -1, dtype=np.int64)  # the wind interval of each lane's last stage 4 (at t4)
+    t4 = np.nan
     tau, blim, rlim = params[P_TAU], params[P_BLIM], params[P_RLIM]
     eps = 0.0
     for l in range(nl):
@@ -222,9 +224,15 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                     continue
                 ib[l], ig[l], iw[l] = ib2[l], ig2[l], iw2[l]
                 wtl, wvl, j = wt[l, :nw[l]], wv[l, :nw[l]], iw[l]
-                W[l] = wind_at(wtl, wvl, wind_interval(wtl, ta, j), ta)
+                j1 = wind_interval(wtl, ta, j)
+                # stage 1's wind is the last lockstep step's stage 4 wind when looked up at the
+                # same time on the same interval (the same arguments of wind_at: the same bits)
+                if not (ta == t4 and j1 == j4[l]):
+                    W[l] = wind_at(wtl, wvl, j1, ta)
                 W[L + l] = wind_at(wtl, wvl, wind_interval(wtl, ta + 0.5 * hh, j), ta + 0.5 * hh)
-                W[2 * L + l] = wind_at(wtl, wvl, wind_interval(wtl, ta + 1.0 * hh, j), ta + 1.0 * hh)
+                j4[l] = wind_interval(wtl, ta + 1.0 * hh, j)
+                W[2 * L + l] = wind_at(wtl, wvl, j4[l], ta + 1.0 * hh)
+            t4 = ta + 1.0 * hh
             ga, gb, gc = G3[ia], G3[(ia + 1) % 3], G3[(ia + 2) % 3]
             lanes_interp(gcl, g0, ta + 0.5 * hh - tg[g0], ta + 1.0 * hh - tg[g0], gb, gc)
             stage1(nl, hh, X, K, W, ga, tau, blim, rlim)
@@ -232,6 +240,8 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
             stage3(nl, hh, X, K, W, gb, tau, blim, rlim)
             stage4(nl, hh, X, K, W, gc, tau, blim, rlim)
             update(nl, hh, X, K, blim)
+            for l in range(nl):  # stage 4's winds become the next step's stage 1 winds
+                W[l] = W[2 * L + l]
             ia = (ia + 2) % 3
             n_ok = lanes_guard(nl, n, X, status)
             n_fast += 1

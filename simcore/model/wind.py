@@ -277,5 +277,8 @@ def wind_tables(wind: Wind, traj: Trajectory, t_lo: float, t_hi: float, sample_d
                for c, ref in comps if c.kind == "design_profile" and c.gust_speed > 0 and c.gust_shape != "square"]
     curved += [(float(to_time[ref](c.peak_altitude - shear_depth(c))), float(to_time[ref](c.peak_altitude)))
                for c, ref in comps if c.kind == "design_profile"]
-    bends = [t for t in times for a, b in curved if a < t < b and t_lo < t < t_hi]
+    inside = np.zeros(np.shape(times), dtype=bool)
+    for a, b in curved:
+        inside |= (a < times) & (times < b)
+    bends = np.asarray(times)[inside & (t_lo < times) & (times < t_hi)].tolist()
     return WindTable(times, det + turb, turb, np.array(sorted(set(kinks) | set(jump_times) | set(bends))))

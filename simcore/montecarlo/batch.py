@@ -160,6 +160,7 @@ def run_batch(study: Study, run_ids, models: dict[str, CompiledModel] | None = N
     """Run `run_ids` of the study (threads: runs integrated at once in this process;
     peaks_only False: every run on the full path, traces then peaks)."""
     start = time.perf_counter()
+    cache_before = kernel_cache_stats()
     models = models or base_models(study)
     maps = signal_maps(study, models) if peaks_only else None
     run_ids = np.asarray(list(run_ids), dtype=np.int64)
@@ -201,7 +202,8 @@ def run_batch(study: Study, run_ids, models: dict[str, CompiledModel] | None = N
             pk[case][s] = (v, t)
     traces = {int(r): tr for r, (_, _, tr, _) in zip(run_ids, results) if tr is not None}
     return BatchResult(run_ids, names, params, failed, [r for *_, r in results], pk, units, traces,
-                       time.perf_counter() - start, kernel_cache_stats())
+                       time.perf_counter() - start,
+                       {k: v - cache_before[k] for k, v in kernel_cache_stats().items()})
 
 
 def _signal_names(results, models) -> dict[str, list[str]]:
@@ -213,7 +215,8 @@ def _signal_names(results, models) -> dict[str, list[str]]:
 
 def kernel_cache_stats() -> dict[str, int]:
     """Numba cache hits/misses of the RK4 kernels (full and peaks-only, generic and generated) in
-    this process (misses > 0: one was compiled here)."""
+    this process so far (misses > 0: one was compiled here); a batch records those of its own
+    time (BatchResult.kernel_cache: loads and compilations while it ran, in any thread)."""
     stats = [k.stats for k in (rk4_integrate, rk4_peaks, rk4_peaks_lanes)] + generated.dispatcher_stats()
     return {"cache_hits": int(sum(sum(st.cache_hits.values()) for st in stats)),
             "cache_misses": int(sum(sum(st.cache_misses.values()) for st in stats))}

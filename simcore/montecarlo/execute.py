@@ -44,16 +44,18 @@ from simcore.provenance import provenance
 from simcore.signals import KINDS
 
 _WORKER_CACHE: dict[str, tuple[Study, dict]] = {}
+_WORKER_LOCK = threading.Lock()
 CONSOLIDATE_EVERY_S = 5.0
 
 
 def run_task(sources: StudySources, run_ids: list[int], threads: int = 1) -> BatchResult:
-    """Dask task: one batch of runs (the study and base models cached per worker process)."""
+    """Dask task: one batch of runs (the study and base models cached per process)."""
     key = sources.digest
-    if key not in _WORKER_CACHE:
-        study = study_from_sources(sources)
-        _WORKER_CACHE[key] = (study, base_models(study))
-    study, models = _WORKER_CACHE[key]
+    with _WORKER_LOCK:  # the worker threads of a local cluster share the process: built once
+        if key not in _WORKER_CACHE:
+            study = study_from_sources(sources)
+            _WORKER_CACHE[key] = (study, base_models(study))
+        study, models = _WORKER_CACHE[key]
     return run_batch(study, run_ids, models, threads=threads)
 
 
@@ -179,7 +181,11 @@ def check_scheduler(address: str) -> str:
     return address
 
 
-def _client(workers: int | None, scheduler: str | None):
+def _client(workers: int | None, scheduler: str | None, processes: bool = False):
+    """(client, local cluster or None): connected to `scheduler`, else a LocalCluster of
+    `workers` (default: one per core) single-threaded workers, threads of this process unless
+    `processes` (the kernels release the GIL, so threads run the runs in parallel without a
+    worker process's start-up, imports and transfers: docs/performance.md)."""
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
@@ -191,8 +197,9 @@ def _client(workers: int | None, scheduler: str | None):
     n = workers or os.cpu_count() or 1
     cluster = None
     try:
-        with _sigint_ignored():  # the worker processes inherit it: a Ctrl-C reaches only this process
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        with _sigint_ignored() if processes else contextlib.nullcontext():
+            # worker processes inherit it: a Ctrl-C reaches only this process
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None)
         client = Client(cluster)
         client.register_plugin(_ignore_sigint_plugin(), name="simcore-ignore-sigint")  # restarted workers too
     except BaseException:
@@ -453,14 +460,15 @@ class StopWatch:
 def run_study(study: Study, out_dir: Path, runs: int | None = None, workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, progress: bool = True,
               on_task_done=None, client=None, inline: bool = False,
-              until_ci: float | StopRule | bool | None = None) -> StudyOutcome:
+              until_ci: float | StopRule | bool | None = None, processes: bool = False) -> StudyOutcome:
     """Run the study's runs 0..runs-1 and return the results file and statistics.
 
     runs: the total number of runs wanted (default study.runs): run ids 0..runs-1. With
     resume, the runs already in the parts count towards it; runs beyond it stay in the
     parts but are not used. client: an existing dask.distributed.Client to use (and leave
-    open) instead of starting a LocalCluster or connecting to `scheduler`. inline: run the
-    tasks one after another in this process, without Dask. on_task_done(n_finished_tasks)
+    open) instead of starting a LocalCluster or connecting to `scheduler`; the LocalCluster's
+    `workers` are threads of this process, or worker processes with `processes`. inline: run
+    the tasks one after another in this process, without Dask. on_task_done(n_finished_tasks)
     is called after every stored task (tests use it to interrupt a study).
 
     until_ci: the stopping rule: None the study's own (until_ci key, if any), a fraction its
@@ -491,10 +499,11 @@ def run_study(study: Study, out_dir: Path, runs: int | None = None, workers: int
     out_dir.mkdir(parents=True, exist_ok=True)
     with StudyLock(out_dir / f"{study.name}.lock"):
         return _run_locked(study, out_dir, total, workers, scheduler, resume, progress, on_task_done, client, inline,
-                           watch)
+                           watch, processes)
 
 
-def _run_locked(study, out_dir, total, workers, scheduler, resume, progress, on_task_done, client, inline, watch=None):
+def _run_locked(study, out_dir, total, workers, scheduler, resume, progress, on_task_done, client, inline, watch=None,
+                processes=False):
     src = study.sources
     parts = PartStore(out_dir / f"{study.name}.parts", src.identity, src.identity_components())
     good = _check_parts(parts, src, resume)
@@ -502,7 +511,7 @@ def _run_locked(study, out_dir, total, workers, scheduler, resume, progress, on_
     prov = provenance()
     try:
         misses = _run_tasks(study, parts, good, total, h5, prov, workers, scheduler, progress, on_task_done, client,
-                            inline, watch)
+                            inline, watch, processes)
         used = watch.check() if watch is not None else total
         used = total if used is None else used
         merged = parts.merged(used, good)
@@ -520,7 +529,7 @@ def _run_locked(study, out_dir, total, workers, scheduler, resume, progress, on_
 
 
 def _run_tasks(study, parts, good, total, h5, prov, workers, scheduler, progress, on_task_done, client, inline,
-               watch: StopWatch | None = None) -> int:
+               watch: StopWatch | None = None, processes: bool = False) -> int:
     """Run the runs 0..total-1 not in `good` (extended with every part written), or until
     `watch` decides; kernel cache misses."""
     src = study.sources
@@ -545,7 +554,7 @@ def _run_tasks(study, parts, good, total, h5, prov, workers, scheduler, progress
     sigint = quiet_cancel.enter_context(_sigint_noted())
     try:
         if own:
-            client, cluster = _client(workers, scheduler)
+            client, cluster = _client(workers, scheduler, processes)
         # the cases' kernels compiled (or loaded) here while the workers start, before any task:
         # the workers then load them from the cache
         prepare_kernels(study, _say if progress else None)

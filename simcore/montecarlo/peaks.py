@@ -210,14 +210,15 @@ def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
         else:
             groups.setdefault(_lane_key(m), []).append(i)
     for members in groups.values():
-        if len(members) < 2 or lanes_kernel([models[i] for i in members]) is False:
+        kernel = lanes_kernel([models[i] for i in members]) if len(members) > 1 else False
+        if kernel is False:
             single += members
             continue
         try:
             check_grid(models[members[0]], scenario.integrator, scenario.output_rate_hz)
         except StepGridError:
             continue  # case_peaks would return None for each of them
-        found, _ = lanes_group(scenario, [models[i] for i in members], smap)
+        found, _ = lanes_group(scenario, [models[i] for i in members], smap, kernel)
         for i, f in zip(members, found):
             out[i] = f
             if f is None:
@@ -250,16 +251,17 @@ lockstep_steps = [0]
 the steps that some lane splits at a breakpoint go lane by lane): a diagnostic."""
 
 
-def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
+def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap, kernel=None
                 ) -> tuple[list[dict[str, Peak] | None], np.ndarray]:
     """(the peaks of each, None for a lane that stopped; each lane's status, integrate.common /
     peaks codes) of compatible models (`_lane_key`, a grid the step tiles) by the generated
-    lanes kernel of their pattern, or `rk4_peaks_lanes` when there is none (`lanes_kernel`)."""
+    lanes kernel of their pattern, or `rk4_peaks_lanes` when there is none (`lanes_kernel`;
+    `kernel`: its answer when known)."""
     jit_cache.ensure_consistent_once()
     integ, first = scenario.integrator, models[0]
     n_out, every, _ = output_grid(first, integ, scenario.output_rate_hz)
     nl, n = len(models), len(smap.names)
-    gen = lanes_kernel(models)
+    gen = lanes_kernel(models) if kernel is None else kernel
     arrays = [m.system.kernel_arrays() for m in models]
     tg, rows = arrays[0][0], arrays[0][4]
     if gen:
