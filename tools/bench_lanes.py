@@ -1,12 +1,14 @@
-"""Benchmark: lockstep lanes (simcore/integrate/lanes.py) against single runs, side by side in one process.
+"""Benchmark: lockstep lanes against single runs, side by side in one process.
 
 N dispersed runs of scenarios/sp106_maxq_montecarlo.toml, one case (elastic_slosh unless
---case), their tables prebuilt: the kernel only, every run alone through
-`integrate.peaks.rk4_peaks` against groups of L lanes through `rk4_peaks_lanes` (the stacking
-of the tables timed apart), alternated `--repeat` times, best of each, for each lane count
-of --lanes; then the peaks-only `run_batch` rate (each run's coefficient and system tables
-built, then its kernel) with batch.LANES set to each of --batch-lanes (1: every run alone,
-the path before lanes), same runs, same threads, alternated, best of each.
+--case), their tables prebuilt: the kernel only, every run alone through the generic
+`integrate.peaks.rk4_peaks` and the generated `peaks` of the case's pattern, against groups
+of L lanes through the generic `rk4_peaks_lanes` (simcore/integrate/lanes.py; the stacking
+of the tables timed apart) for each lane count of --lanes, and groups of 16 through the
+generated `peaks_lanes` (simcore/integrate/generated_lanes.py), alternated `--repeat` times,
+best of each; then the peaks-only `run_batch` rate (each run's coefficient and system tables
+built, then its kernel) with batch.LANES set to each of --batch-lanes (1: every run alone),
+same runs, same threads, alternated, best of each.
 The machine may be shared: compare the ratios, not the absolute figures.
 
 Usage: python tools/bench_lanes.py [--runs 32] [--lanes 8,16,32] [--batch-lanes 1,8,16] [--batch-runs 64]
@@ -26,6 +28,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from simcore.integrate import generated, generated_lanes  # noqa: E402
 from simcore.integrate.lanes import lane_breakpoints, rk4_peaks_lanes  # noqa: E402
 from simcore.integrate.peaks import rk4_peaks  # noqa: E402
 from simcore.integrate.run import output_grid  # noqa: E402
@@ -64,11 +67,19 @@ def lanes_args(scenario, ms, smap):
             np.zeros(nl, dtype=np.int64))
 
 
+def generated_lanes_args(scenario, ms, smap, p):
+    """The arguments of the generated `peaks_lanes` for the runs ms (as montecarlo.peaks.lanes_group)."""
+    g = lanes_args(scenario, ms, smap)
+    gcs, hcs, gcl, eqs = generated_lanes.lane_tables(ms, p)
+    tg, wt, wv, nw, bps, layout, params = g[0], g[5], g[6], g[7], g[8], g[9], g[10]
+    return (tg, eqs, wt, wv, nw, bps, layout, params, *g[11:], gcs, hcs, gcl)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=32)
     ap.add_argument("--lanes", default="8,16,32")
-    ap.add_argument("--batch-lanes", default="1,8,16")
+    ap.add_argument("--batch-lanes", default="1,8,16")  # the generated lanes kernel takes at most 16
     ap.add_argument("--case", default="elastic_slosh")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
@@ -96,15 +107,34 @@ def main() -> None:
         for k in (1, 2, 3):
             _stacked([a[k] for a in tables])
         stack_s[nl] = (time.perf_counter() - t1) / nl
+    p = generated.cached_pattern(ms[0])
+    mod = generated.kernels(p)
+    gen_singles = [(*a, *generated.compact_tables(m.system, p)) for a, m in zip(singles, ms)]
+    stride = generated_lanes.LANE_STRIDE
+    gen_groups = [generated_lanes_args(study.scenario, ms[i:i + stride], smap, p)
+                  for i in range(0, len(ms) - stride + 1, stride)]
     rk4_peaks(*singles[0])
+    mod.peaks(*gen_singles[0])
     for groups in stacked.values():
         rk4_peaks_lanes(*groups[0])  # compiled / loaded from the cache before timing
+    for a in gen_groups:
+        mod.peaks_lanes(*a)
     best_single, best = np.inf, {nl: np.inf for nl in lane_counts}
+    best_gen_single, best_gen = np.inf, np.inf
     for _ in range(args.repeat):
         t = time.perf_counter()
         for a in singles:
             rk4_peaks(*a)
         best_single = min(best_single, (time.perf_counter() - t) / len(ms))
+        t = time.perf_counter()
+        for a in gen_singles:
+            mod.peaks(*a)
+        best_gen_single = min(best_gen_single, (time.perf_counter() - t) / len(ms))
+        t = time.perf_counter()
+        for a in gen_groups:
+            a[-4][:] = 0  # every lane OK again
+            mod.peaks_lanes(*a)
+        best_gen = min(best_gen, (time.perf_counter() - t) / (stride * max(1, len(gen_groups))))
         for nl, groups in stacked.items():
             t = time.perf_counter()
             for a in groups:
@@ -112,10 +142,13 @@ def main() -> None:
                 rk4_peaks_lanes(*a)
             best[nl] = min(best[nl], (time.perf_counter() - t) / (nl * len(groups)))
     print(f"kernel, {args.case}, {args.runs} runs, tables prebuilt (best of {args.repeat}):")
-    print(f"  single run    {best_single * 1e3:7.3f} ms/run")
+    print(f"  generic single run      {best_single * 1e3:7.3f} ms/run")
     for nl in lane_counts:
-        print(f"  {nl:2d} lanes      {best[nl] * 1e3:7.3f} ms/run   single/lanes {best_single / best[nl]:.2f}   "
+        print(f"  generic, {nl:2d} lanes       {best[nl] * 1e3:7.3f} ms/run   single/lanes {best_single / best[nl]:.2f}   "
               f"(stacking the tables, buffers reused: {stack_s[nl] * 1e3:.2f} ms/run, not included)")
+    print(f"  generated single run    {best_gen_single * 1e3:7.3f} ms/run   generic/generated {best_single / best_gen_single:.2f}")
+    print(f"  generated, {stride} lanes     {best_gen * 1e3:7.3f} ms/run   generated single/lanes "
+          f"{best_gen_single / best_gen:.2f}   ({len(gen_groups)} calls of {stride} runs; lane tables not included)")
 
     ids = range(args.batch_runs)
     lanes_default = batch.LANES
