@@ -79,6 +79,7 @@ class PartStore:
         self.dir = Path(directory)
         self.identity = identity
         self.components = components or {}
+        self._written: dict[Path, dict[str, np.ndarray]] = {}  # the parts this store wrote: not read back
 
     def write(self, batch: BatchResult) -> Path:
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -102,6 +103,8 @@ class PartStore:
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez(fh, **arrays)
+        # what the file holds, as `_load_part` reads it back (the study consolidates from memory)
+        self._written[path] = {k: np.asarray(v) for k, v in arrays.items()}
         return path
 
     def parts(self) -> list[Path]:
@@ -178,11 +181,13 @@ class PartStore:
 
     def merged(self, limit: int | None = None, paths=None) -> BatchResult | None:
         """Every run of the good parts (or of the part files `paths`), each run id once; with
-        `limit`, only the runs 0..limit-1."""
+        `limit`, only the runs 0..limit-1. A part this store wrote is taken from memory."""
         paths = list(self.scan().good) if paths is None else list(paths)
         parts = []
         for p in sorted(paths):
-            z = _load_part(p)
+            z = self._written.get(Path(p))
+            if z is None:
+                z = _load_part(p)
             if limit is not None:
                 keep = z["run_ids"] < limit
                 if not keep.any():
