@@ -24,7 +24,7 @@ from simcore.montecarlo.batch import base_models, run_batch, signal_maps
 from simcore.montecarlo.dispersion import dispersed_model, draws
 from simcore.montecarlo.peaks import case_peaks, lanes_group, lanes_kernel, lanes_peaks
 from simcore.montecarlo.study import load_study
-from test_lanes import _assert_same, _refined_wind
+from test_lanes import _assert_same, _refined_wind, stopping_runs
 
 pytestmark = pytest.mark.generated_kernels
 
@@ -70,10 +70,7 @@ def test_a_stopped_lane_stops_alone(synthetic):
     study, models, maps = synthetic
     case = "elastic_slosh"
     smap = maps[case]
-    values = draws(study, range(4))
-    unstable = dict(values[1], gain_scale=-2.0)  # the attitude loop's sign reversed: diverges
-    runs = [dispersed_model(models[case], study, v) for v in (values[0], unstable, values[2], values[3])]
-    runs[3] = runs[3].replace(x0=np.full(runs[3].x0.shape, 1e21))  # over the blow-up bound from the start
+    runs = stopping_runs(study, models[case])  # 1 diverges, 3 starts over the blow-up bound
     free = replace(smap, lim=np.full(smap.lim.shape, np.inf))
     nominal = max(abs(case_peaks(study.scenario, runs[i], free)["attitude_deg"].value) for i in (0, 2))
     k = smap.names.index("attitude_deg")  # bounded at 5x the nominal runs' peak: the diverging run leaves it

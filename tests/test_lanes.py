@@ -77,14 +77,21 @@ def test_every_lane_equals_its_single_run(bundled, case):
         _assert_same(f, case_peaks(study.scenario, m, smap), case)
 
 
+def stopping_runs(study, base):
+    """Four dispersed runs of `base`: two nominal (0, 2), one whose attitude loop has its sign
+    reversed (1: diverges), one over the blow-up bound from the start (3)."""
+    values = draws(study, range(4))
+    unstable = dict(values[1], gain_scale=-2.0)
+    runs = [dispersed_model(base, study, v) for v in (values[0], unstable, values[2], values[3])]
+    runs[3] = runs[3].replace(x0=np.full(runs[3].x0.shape, 1e21))
+    return runs
+
+
 def test_a_stopped_lane_stops_alone(bundled):
     study, models, maps = bundled
     case = "elastic_slosh"
     smap = maps[case]
-    values = draws(study, range(4))
-    unstable = dict(values[1], gain_scale=-2.0)  # the attitude loop's sign reversed: diverges
-    runs = [dispersed_model(models[case], study, v) for v in (values[0], unstable, values[2], values[3])]
-    runs[3] = runs[3].replace(x0=np.full(runs[3].x0.shape, 1e21))  # over the blow-up bound from the start
+    runs = stopping_runs(study, models[case])
     single = [case_peaks(study.scenario, m, smap) for m in runs]
     assert single[1] is None and single[3] is None  # the single runs stop too (the full path words it)
     found, status = lanes_group(study.scenario, runs, smap)

@@ -290,19 +290,20 @@ def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, np.ndarray, np.nda
     """(gcs, hcs, gcl, eqs) of `peaks_lanes` for the lanes' compiled models (one pattern p):
     each lane's compact tables stacked lane-major, G's lanes-last (pieces, 3, entries *
     LANE_STRIDE; lanes beyond len(models) zero) and the lanes' extras tables stacked.
-    stacked(shape) -> an array to fill (default np.empty; montecarlo/peaks.py passes buffers
-    it keeps per thread: a fresh array of some MB costs more in page faults than the copy)."""
+    stacked(name, shape) -> an array to fill, a different one for each name (default
+    np.empty; montecarlo/peaks.py passes buffers it keeps per thread: a fresh array of some
+    MB costs more in page faults than the copy)."""
     from simcore.integrate.generated import entry_index
 
-    stacked = stacked or np.empty
+    stacked = stacked or (lambda name, shape: np.empty(shape))
     nl = len(models)
     gq0, hq0, eq0 = models[0].system.gq, models[0].system.hq, models[0].system.eq
     gj, gr = entry_index(p.entries)
     hj, hr = entry_index(p.hentries)
-    gcs = stacked((nl, gq0.shape[0], 3, gj.size))
-    hcs = stacked((nl, hq0.shape[0], 3, hj.size))
-    eqs = stacked((nl, *eq0.shape))
-    gcl = stacked((gq0.shape[0], 3, gj.size, LANE_STRIDE))
+    gcs = stacked("gcs", (nl, gq0.shape[0], 3, gj.size))
+    hcs = stacked("hcs", (nl, hq0.shape[0], 3, hj.size))
+    eqs = stacked("eqs", (nl, *eq0.shape))
+    gcl = stacked("gcl", (gq0.shape[0], 3, gj.size, LANE_STRIDE))
     gcl[..., nl:] = 0.0
     for l, m in enumerate(models):
         system = m.system

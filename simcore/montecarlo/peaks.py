@@ -267,7 +267,7 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
     if gen:
         gcs, hcs, gcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer)
     else:
-        gq, hq, eq = (_stacked([a[k] for a in arrays]) for k in (1, 2, 3))
+        gq, hq, eq = (_stacked([a[k] for a in arrays], f"table{k}") for k in (1, 2, 3))
     nw = np.array([m.wind_t.size for m in models], dtype=np.int64)
     wt = np.zeros((nl, int(nw.max())))
     wv = np.zeros_like(wt)
@@ -306,19 +306,21 @@ STACK_BUFFERS_KEPT = 16
 _BUFFERS = threading.local()
 
 
-def _stacked(tables: list[np.ndarray]) -> np.ndarray:
-    """np.stack(tables) (lane-major, a plain copy) into a buffer this thread keeps for the shape:
-    a fresh 30 MB array costs about ten times the copy in page faults (measured)."""
-    return np.stack(tables, out=_buffer((len(tables), *tables[0].shape)))
+def _stacked(tables: list[np.ndarray], tag: str = "stacked") -> np.ndarray:
+    """np.stack(tables) (lane-major, a plain copy) into a buffer this thread keeps for (tag, the
+    shape): a fresh 30 MB array costs about ten times the copy in page faults (measured)."""
+    return np.stack(tables, out=_buffer(tag, (len(tables), *tables[0].shape)))
 
 
-def _buffer(shape: tuple) -> np.ndarray:
-    """An array of `shape` (contents undefined) that this thread keeps for the shape."""
+def _buffer(tag: str, shape: tuple) -> np.ndarray:
+    """An array of `shape` (contents undefined) that this thread keeps for (tag, shape): the
+    arrays of one kernel call take different tags, so two of one shape never share a buffer."""
     kept = _BUFFERS.__dict__.setdefault("by_shape", {})
-    buf = kept.pop(shape, None)
+    key = (tag, shape)
+    buf = kept.pop(key, None)
     if buf is None:
         buf = np.empty(shape)
-    kept[shape] = buf  # the most recent last
+    kept[key] = buf  # the most recent last
     while len(kept) > STACK_BUFFERS_KEPT:
         del kept[next(iter(kept))]
     return buf
