@@ -221,3 +221,23 @@ def test_beam_vehicle_studies_report_the_bending_moment(tmp_path):
     assert np.all(np.isfinite(moment)) and np.all(np.abs(moment) > 1e6)
     m1 = replay_run(study, 1).trace("elastic")["bending_moment_max_n_m"]
     assert m1[np.argmax(np.abs(m1))] == moment[1]
+
+
+def test_worker_processes_give_the_results_of_worker_threads(tmp_path, capsys):
+    import h5py
+
+    path = write_study(tmp_path, study_dict(runs=6))
+    files = {}
+    for flag in ([], ["--processes"]):  # the local cluster's workers: threads (default) or processes
+        out = tmp_path / ("processes" if flag else "threads")
+        assert main(["montecarlo", str(path), "--workers", "2", "--out", str(out), "--json", *flag]) == 0
+        files[bool(flag)] = json.loads(capsys.readouterr().out)["outputs"]["h5"]
+    with h5py.File(files[False]) as a, h5py.File(files[True]) as b:
+        assert sorted(a["peaks"]) == sorted(b["peaks"]) == ["elastic_slosh", "rigid_slosh"]
+        for case in a["peaks"]:
+            for name in a["peaks"][case]:
+                for what in ("value", "time_s"):
+                    np.testing.assert_array_equal(a[f"peaks/{case}/{name}/{what}"][()], b[f"peaks/{case}/{name}/{what}"][()])
+    assert main(["montecarlo", str(path), "--processes", "--scheduler", "tcp://127.0.0.1:8786",
+                 "--out", str(tmp_path / "x")]) == 2  # a running cluster has its own workers
+    assert "--processes" in capsys.readouterr().err

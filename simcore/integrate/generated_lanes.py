@@ -6,7 +6,7 @@ i of lane l at i * LANE_STRIDE + l, the offsets literal in the text), and each R
 is one loop over the lanes whose body is the stage's straight-line code of the single run
 (`generated._stage`: y = G z over G's nonzero entries, the rows of dx, the actuator). The
 loop is what LLVM's loop vectoriser turns into SIMD code over the lanes; it does so only
-when (measured on Numba 0.68 / LLVM 15, docs/performance.md): the trip count is not a
+when (measured on Numba 0.68 / LLVM 22, docs/performance.md): the trip count is not a
 small compile-time constant (the lane count is an argument), the body holds no call or
 branch that it cannot turn into selects (the actuator's order-1 law and stops are written
 with min/max, which Numba lowers as selects and which equal `equations.clamp` bit for
@@ -24,7 +24,7 @@ zeroed, no longer observed), as in integrate/lanes.py; the batch reruns its run 
 single-run path, which words the failure.
 
 Generated for patterns with a first-order actuator and without gust penetration (every
-bundled case); other patterns run `integrate.lanes.rk4_peaks_lanes` or single runs.
+bundled case); the runs of other patterns go one by one (montecarlo/peaks.py `lanes_kernel`).
 """
 
 from __future__ import annotations
