@@ -589,8 +589,8 @@ def unusable(exc: BaseException) -> None:
 
 def prepare(model, kernel: str = "integrate") -> bool:
     """Compile (or load) pattern's `kernel` ("integrate", "peaks" or "peaks_lanes") of `model`
-    now, by running it over the first step; True if it compiled here (it was not in Numba's cache). For notebooks and
-    studies: afterwards single runs of the pattern take the generated kernel."""
+    now, by running it over the first step; True if it compiled here (it was not in Numba's
+    cache). For notebooks and studies: afterwards runs of the pattern take the generated kernel."""
     from simcore.model.layout import A_SIZE
 
     p = cached_pattern(model)

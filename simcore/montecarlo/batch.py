@@ -42,7 +42,9 @@ class BatchResult:
 
     params: (runs, parameters) drawn values (names: parameter_names); failed: bool;
     reasons: '' or the failure message; peaks[case][signal] = (values, times s);
-    traces[run_id][case] = (time s, {signal: values}) for the study's keep_traces runs.
+    traces[run_id][case] = (time s, {signal: values}) for the study's keep_traces runs;
+    kernel_cache: the Numba cache hits and misses (compilations) of the RK4 kernels while the
+    batch ran (`kernel_cache_stats`).
     """
 
     run_ids: np.ndarray

@@ -262,11 +262,11 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
     n_out, every, _ = output_grid(first, integ, scenario.output_rate_hz)
     nl, n = len(models), len(smap.names)
     gen = lanes_kernel(models) if kernel is None else kernel
-    arrays = [m.system.kernel_arrays() for m in models]
-    tg, rows = arrays[0][0], arrays[0][4]
+    tg, rows = first.system.t, first.system.rows
     if gen:
         gcs, hcs, gcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer)
     else:
+        arrays = [m.system.kernel_arrays() for m in models]
         gq, hq, eq = (_stacked([a[k] for a in arrays], f"table{k}") for k in (1, 2, 3))
     nw = np.array([m.wind_t.size for m in models], dtype=np.int64)
     wt = np.zeros((nl, int(nw.max())))
