@@ -2,7 +2,9 @@
 call equals its single run (the generated `peaks`, itself equal to the generic kernels) bit
 for bit, on the synthetic study's patterns, whose dispersed runs differ in their gust onsets
 (their breakpoints: those steps go lane by lane, the rest in lockstep) and in every vehicle
-parameter; a lane that leaves a limit or blows up stops alone; the actuator law written for
+parameter, the outputs formed for all lanes at once (with an ideal accelerometer in the
+control law too: a command rate with a nose-wind term); a lane that leaves a limit or blows
+up stops alone; the actuator law written for
 the lane loops (min/max) equals `equations.actuator` and `limit_actuator` bit for bit, NaN,
 signed zeros and the stops included."""
 
@@ -14,7 +16,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from builders import study_dict, write_study
+from builders import scenario_dict, study_dict, write_study
 from simcore.integrate import generated, generated_lanes
 from simcore.integrate.common import NON_FINITE, OK
 from simcore.integrate.peaks import EXCEEDED
@@ -41,25 +43,42 @@ def synthetic(tmp_path_factory):
     return study, models, signal_maps(study, models)
 
 
+@pytest.fixture(scope="module")
+def ideal_accelerometer(tmp_path_factory):
+    """The synthetic study with an ideal accelerometer in the control law (g2 != 0): the
+    command, so its rate, has a nose-wind term (the lanes' outputs take its slope per lane)."""
+    scenario = scenario_dict()
+    scenario["control"]["accelerometer_gain_rad_per_m_s2"] = 0.002
+    scenario["sensors"]["accelerometer_frequency_hz"] = 0.0
+    study = load_study(write_study(tmp_path_factory.mktemp("accel"), study_dict(), scenario))
+    models = {"rigid_slosh": base_models(study)["rigid_slosh"]}
+    return study, models, signal_maps(study, models)
+
+
 def _runs(study, base, ids):
     return [dispersed_model(base, study, v) for v in draws(study, list(ids))]
 
 
-@pytest.mark.parametrize("case", ["rigid_slosh", "elastic_slosh"])
-def test_every_lane_equals_its_single_run_bit_for_bit(synthetic, case):
-    study, models, maps = synthetic
+@pytest.mark.parametrize("which, case", [("synthetic", "rigid_slosh"), ("synthetic", "elastic_slosh"),
+                                         ("ideal_accelerometer", "rigid_slosh")])
+def test_every_lane_equals_its_single_run_bit_for_bit(which, case, request):
+    study, models, maps = request.getfixturevalue(which)
     smap = maps[case]
     runs = _runs(study, models[case], range(6))
     runs.append(_refined_wind(runs[0]))  # another wind-table length
     assert len({tuple(m.kernel_breakpoints) for m in runs[:6]}) == 6  # every gust onset its own breakpoints
     gen = lanes_kernel(runs)
     assert gen and generated_lanes.supports(gen[1])  # the generated lanes kernel, not the generic one
+    wind_rate = "* WR[l] if" in generated.kernel_source(gen[1])  # the command rate's nose-wind term
+    assert wind_rate == (which == "ideal_accelerometer")
     single = [case_peaks(study.scenario, m, smap) for m in runs]
-    before = mc_peaks.lockstep_steps[0]
+    before, before_out = mc_peaks.lockstep_steps[0], mc_peaks.laned_outputs[0]
     found, status = lanes_group(study.scenario, runs, smap)
     n_steps = int(round((runs[0].t1 - runs[0].t0) / study.scenario.integrator.step_s))
     lockstep = mc_peaks.lockstep_steps[0] - before
     assert 0.95 * n_steps < lockstep < n_steps  # mostly in lockstep; the breakpoint steps lane by lane
+    n_out = n_steps * study.scenario.output_rate_hz * study.scenario.integrator.step_s
+    assert 0.95 * n_out < mc_peaks.laned_outputs[0] - before_out <= n_out  # the outputs formed together
     assert status.tolist() == [OK] * len(runs)
     for i, (f, s) in enumerate(zip(found, single)):
         _assert_same(f, s, (case, i))

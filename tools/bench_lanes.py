@@ -70,9 +70,9 @@ def lanes_args(scenario, ms, smap):
 def generated_lanes_args(scenario, ms, smap, p):
     """The arguments of the generated `peaks_lanes` for the runs ms (as montecarlo.peaks.lanes_group)."""
     g = lanes_args(scenario, ms, smap)
-    gcs, hcs, gcl, eqs = generated_lanes.lane_tables(ms, p)
+    gcs, hcs, gcl, hcl, eqs = generated_lanes.lane_tables(ms, p)
     tg, wt, wv, nw, bps, layout, params = g[0], g[5], g[6], g[7], g[8], g[9], g[10]
-    return (tg, eqs, wt, wv, nw, bps, layout, params, *g[11:], gcs, hcs, gcl)
+    return (tg, eqs, wt, wv, nw, bps, layout, params, *g[11:], gcs, hcs, gcl, hcl)
 
 
 def main() -> None:
@@ -132,7 +132,7 @@ def main() -> None:
         best_gen_single = min(best_gen_single, (time.perf_counter() - t) / len(ms))
         t = time.perf_counter()
         for a in gen_groups:
-            a[-4][:] = 0  # every lane OK again
+            a[-5][:] = 0  # every lane OK again
             mod.peaks_lanes(*a)
         best_gen = min(best_gen, (time.perf_counter() - t) / (stride * max(1, len(gen_groups))))
         for nl, groups in stacked.items():

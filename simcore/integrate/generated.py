@@ -608,13 +608,13 @@ def prepare(model, kernel: str = "integrate") -> bool:
     elif kernel == "peaks_lanes":
         from simcore.integrate.generated_lanes import lane_tables
 
-        gcs, hcs, gcl, eqs = lane_tables([model], p)
+        gcs, hcs, gcl, hcl, eqs = lane_tables([model], p)
         one = np.zeros(1, dtype=np.int64)
         x = np.array(model.x0, dtype=float)[:, None]
         fn(system.kernel_arrays()[0], eqs, model.wind_t[None], model.wind_v[None], np.array([model.wind_t.size]),
            model.kernel_breakpoints[None], model.layout, model.params, x, model.t0, 1e-3, 1, 1, True,
            np.zeros(2, dtype=np.int64), one, np.zeros(1), one, np.full(1, np.inf), np.full((1, 1), -1.0),
-           np.zeros((1, 1)), np.zeros((1, 1)), np.zeros_like(x), one.copy(), gcs, hcs, gcl)  # (lanes OK, steps)
+           np.zeros((1, 1)), np.zeros((1, 1)), np.zeros_like(x), one.copy(), gcs, hcs, gcl, hcl)  # (lanes OK, steps)
     else:
         one = np.zeros(1, dtype=np.int64)
         fn(*fixed, True, np.zeros(2, dtype=np.int64), one, np.zeros(1), one, np.full(1, np.inf), np.full(1, -1.0),

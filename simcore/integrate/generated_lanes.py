@@ -17,8 +17,11 @@ Each lane computes what its single run computes, in the same order, so the same 
 step in which no lane has a breakpoint inside it (the common case) is taken by the lane
 loops, with every lane on the same grid piece (the shared grid) and its own wind interval
 and wind values (looked up per lane, as `generated.advance` does); a step that some lane
-splits at a breakpoint is taken lane by lane by the single run's `advance`; the outputs
-(every out_every steps) are each lane's `output` and `observe`. A lane that blows up (the
+splits at a breakpoint is taken lane by lane by the single run's `advance`. The outputs
+(every out_every steps) are formed for all lanes by lane loops too (`out_stage`, `out_aux`:
+the lines of the single run's `output`, G interpolated at the output time as it does) when
+every lane is on one grid piece there, else by each lane's `output`; then each lane's
+`observe` updates its peaks. A lane that blows up (the
 `common.blown_up` rule) or leaves a signal limit gets that status and is frozen (state
 zeroed, no longer observed), as in integrate/lanes.py; the batch reruns its run on the
 single-run path, which words the failure.
@@ -50,6 +53,79 @@ def _laned(line: str, stride: int) -> str:
     return re.sub(r"\b(G[ABC])\[(\d+)\]", lambda m: f"{m.group(1)}[{int(m.group(2)) * stride} + l]", line)
 
 
+def _select_actuator(line: str) -> str:
+    """A stage line with the order-1 `actuator` call written as min/max (equations.actuator,
+    order 1: clamp((clamp(beta_c, blim) - beta) / tau, rlim), the same bits); others unchanged."""
+    m = re.match(r"(k\w+), unused_\w+ = actuator\(order, (\w+), 0\.0, (\w+), tau", line)
+    if not m:
+        return line
+    slope, beta, command = m.groups()
+    return f"{slope} = min(max((min(max({command}, -blim), blim) - {beta}) / tau, -rlim), rlim)"
+
+
+def _lanes_last(line: str, stride: int) -> str:
+    """An output line with every array read lane l's column: ga[m], x[i], dx[i], aux[a] ->
+    name[m * stride + l] (capitalised), gc/hc[ig, c, m] -> gcl/hcl[ig, c, m * stride + l]."""
+    line = re.sub(r"\bga\[(\d+)\]", lambda m: f"GA[{int(m.group(1)) * stride} + l]", line)
+    line = re.sub(r"\b(gc|hc)\[ig, (\d), (\d+)\]",
+                  lambda m: f"{m.group(1)}l[ig, {m.group(2)}, {int(m.group(3)) * stride} + l]", line)
+    return re.sub(r"\b(x|dx|aux)\[(\d+)\]", lambda m: f"{m.group(1).upper()}[{int(m.group(2)) * stride} + l]", line)
+
+
+def _output_loops(p, idx) -> list[str]:
+    """The lines of `out_stage` and `out_aux`: `generated.output` of lanes 0..nl-1 at one time
+    on one grid piece (s_o, ig; G already interpolated into GA by `lanes_interp1`, the winds
+    in WO and the speeds in VO per lane), split in two loops (the stage and dx; aux = H z, the
+    command rate and the special entries) so that each stays under the vectoriser's size; the
+    command rate's nose-wind term takes the wind's slope per lane from WR."""
+    from simcore.integrate.generated import _output
+    from simcore.model.layout import A_BETA_DOT, A_COMMAND
+
+    lines = _output(p, idx)
+    L = LANE_STRIDE
+    loads, stage, aux = [], [], []
+    command = beta_dot = None
+    for k, line in enumerate(lines):
+        head = line.split(" ")[0]
+        if head == "if":  # the nose wind's rate term (common.command_rate): its slope per lane in WR
+            gj = _lanes_last(re.fullmatch(r"if (.+) != 0\.0:", line).group(1), L)
+            aux.append(f"rate = rate + {gj} * WR[l] if {gj} != 0.0 else rate")
+            continue
+        if line.startswith("    rate = rate + ") and lines[k - 1].startswith("if "):
+            continue
+        if re.fullmatch(r"x\d+", head):
+            loads.append(_lanes_last(line, L))
+        elif head in ("s_o", "e", "wn") or head.startswith(("interp(", "e[")):
+            continue  # s_o and G are the arguments; the extras are not read without gust penetration
+        elif head == "vo":
+            aux.append("vo = VO[l]")
+        elif head.startswith("w0_o"):
+            stage.append("w0_o = WO[l]")
+            aux.append("w0_o = WO[l]")
+        elif head == f"aux[{A_COMMAND}]" and not line.startswith(f"{head} = 0.0"):
+            command = line.split(" = ", 1)[1]  # the special entries (after H z, which they overwrite)
+        elif head == f"aux[{A_BETA_DOT}]" and not line.startswith(f"{head} = 0.0"):
+            beta_dot = line.split(" = ", 1)[1]
+        elif head.startswith(("aux[", "rate")):
+            aux.append(_lanes_last(re.sub(r"\bwn\b", "WO[l]", line), L))
+        else:  # the stage: y = G z, the rows of dx, the actuator, dx
+            stage.append(_lanes_last(_select_actuator(line), L))
+    stage.append(f"YC[l] = {command}")
+    aux.append(f"AUX[{A_COMMAND * L} + l] = YC[l]")
+    aux.append(f"AUX[{A_BETA_DOT * L} + l] = {beta_dot}")
+    slopes = sorted({int(k) for k in re.findall(r"\bko_(\d+)", "\n".join(aux))})
+    aux = [f"ko_{i} = DX[{i * L} + l]" for i in slopes] + aux
+    used = "\n".join(aux)
+    aux = [x for x in loads if re.search(rf"\b{x.split(' ')[0]}\b", used)] + aux
+    head = ["", "", "@njit(**LEAF)"]
+    return (head + ["def out_stage(nl, X, DX, GA, WO, YC, tau, blim, rlim):",
+                    '    """`output`\'s stage of lanes 0..nl-1: dx into DX, the command into YC."""',
+                    "    for l in range(nl):"] + ["        " + x for x in loads + stage]
+            + head + ["def out_aux(nl, s_o, ig, X, DX, AUX, GA, gcl, hcl, WO, VO, YC, WR):",
+                      '    """`output`\'s aux of lanes 0..nl-1 on piece ig at s_o (s) into AUX."""',
+                      "    for l in range(nl):"] + ["        " + x for x in aux])
+
+
 def _stage_loop(p, idx, st: int, g: str, wind: int) -> list[str]:
     """The lines of lane-loop function stage{st}: stage st of every lane (slopes into K)."""
     from simcore.integrate.generated import _stage
@@ -64,11 +140,7 @@ def _stage_loop(p, idx, st: int, g: str, wind: int) -> list[str]:
             body.append(f"z{i}_{st} = X[{i * L} + l] + {frac[st]} * hh * K[{((st - 2) * n + i) * L} + l]")
     body.append(f"w0_{st} = W[{wind * L} + l]")
     for line in _stage(p, idx, "z{}_" + str(st), st, g):
-        m = re.match(r"(k\d_\d+), unused_\d+ = actuator\(order, (\w+), 0\.0, (\w+), tau", line)
-        if m:  # equations.actuator, order 1: clamp((clamp(beta_c, blim) - beta) / tau, rlim)
-            slope, beta, command = m.groups()
-            line = f"{slope} = min(max((min(max({command}, -blim), blim) - {beta}) / tau, -rlim), rlim)"
-        body.append(_laned(line, L))
+        body.append(_laned(_select_actuator(line), L))
     body += [f"K[{((st - 1) * n + i) * L} + l] = k{st}_{i}" for i in range(n)]
     return ["", "", "@njit(**LEAF)", f"def stage{st}(nl, hh, X, K, W, {g}, tau, blim, rlim):",
             f'    """RK4 stage {st} (common.stage) of lanes 0..nl-1: states X, slopes K, winds W, G {g}."""',
@@ -148,6 +220,26 @@ def lanes_interp(gcl, ig, s2, s4, gb, gc):
 
 
 @njit(**LEAF)
+def lanes_interp1(gcl, ig, s, ga):
+    """G of every lane at s (s) into the piece ig, into ga (lanes-last), as `interp` does."""
+    for m in range(ga.shape[0]):
+        ga[m] = gcl[ig, 0, m] + s * (gcl[ig, 1, m] + s * gcl[ig, 2, m])
+
+
+@njit(**LEAF)
+def lane_get(l, X, DX, AUX, xl, dxl, auxl):
+    """Lane l of the states X, slopes DX and outputs AUX (lanes-last) into xl, dxl, auxl."""
+    for i in range(xl.shape[0]):
+        xl[i] = X[i * LANES + l]
+        dxl[i] = DX[i * LANES + l]
+    for a in range(auxl.shape[0]):
+        auxl[a] = AUX[a * LANES + l]
+
+
+{outputs}
+
+
+@njit(**LEAF)
 def lanes_output(t, l, ig, iw, X, G, xl, dxl, auxl, gl, el, tg, gcs, hcs, eq, wt, wv, nw, layout, params, look, ptr,
                  index, coef, ref, lim, best, val, tim, s, hit):
     """Lane l's `output` at t (s) on grid piece ig, wind interval iw, then its `observe` if
@@ -162,18 +254,20 @@ def lanes_output(t, l, ig, iw, X, G, xl, dxl, auxl, gl, el, tg, gcs, hcs, eq, wt
 
 @njit(cache=True, nogil=True)
 def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out_every, first, ptr, index, coef,
-                ref, lim, best, val, tim, x_end, status, gcs, hcs, gcl):
+                ref, lim, best, val, tim, x_end, status, gcs, hcs, gcl, hcl):
     """`peaks` for nl <= LANES lanes (generated_lanes module docstring), as integrate.lanes.rk4_peaks_lanes
     takes them: states x0 (nx, nl), lane l's extras eq[l], wind table wt[l, :nw[l]] (s),
     wv[l, :nw[l]] (m/s), breakpoints bps[l] (s, padded with inf), its compact tables gcs[l],
-    hcs[l] (`generated.compact_tables`) and all lanes' G table lanes-last gcl (pieces, 3,
-    entries * LANES); best, val, tim (nl, signals), x_end (nx, nl), status (nl: OK on entry
+    hcs[l] (`generated.compact_tables`) and all lanes' G and H tables lanes-last gcl, hcl
+    (pieces, 3, entries * LANES); best, val, tim (nl, signals), x_end (nx, nl), status (nl: OK on entry
     for the lanes to run). Returns (the number of lanes still OK, the steps taken by the lane
-    loops; the others were taken lane by lane)."""
+    loops (the others were taken lane by lane), the outputs formed by `lanes_outputs`)."""
     n, nl = x0.shape
     L = LANES
     nk = gcl.shape[2]
     X, K, W = np.zeros(n * L), np.zeros(4 * n * L), np.zeros(3 * L)
+    DX, AUX = np.zeros(n * L), np.zeros(A_SIZE * L)
+    WO, VO, YC, WR = np.zeros(L), np.ones(L), np.zeros(L), np.zeros(L)
     G3 = np.zeros((3, nk))
     xl, dxl, fail = np.empty(n), np.empty(n), np.empty(n)
     auxl, el = np.empty(A_SIZE), np.empty(eq.shape[3])
@@ -193,7 +287,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     nbp = bps.shape[1]
     n_ok = lanes_guard(nl, n, X, status)
     ia = np.int64(0)
-    n_fast = 0
+    n_fast = n_laned = 0
     for l in range(nl):
         if status[l] == OK and lanes_output(t0, l, ig[l], iw[l], X, G3[ia], xl, dxl, auxl, gl, el, tg, gcs, hcs,
                                             eq, wt, wv, nw, layout, params, first, ptr, index, coef, ref, lim, best,
@@ -258,7 +352,18 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                     status[l] = NON_FINITE
                     lane_freeze(l, X, n)
                     n_ok -= 1
-        if (k + 1) % out_every == 0:
+        if (k + 1) % out_every == 0 and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], WO, VO, YC, WR,
+                                                      tg, gcl, hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
+            n_laned += 1
+            for l in range(nl):  # the lanes' outputs formed together: each lane's `observe`
+                if status[l] != OK:
+                    continue
+                lane_get(l, X, DX, AUX, xl, dxl, auxl)
+                if observe(tb, xl, dxl, auxl, ptr, index, coef, ref, lim, best[l], val[l], tim[l], s, hit):
+                    status[l] = EXCEEDED
+                    lane_freeze(l, X, n)
+                    n_ok -= 1
+        elif (k + 1) % out_every == 0:
             for l in range(nl):
                 if status[l] != OK:
                     continue
@@ -271,8 +376,42 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     for i in range(n):
         for l in range(nl):
             x_end[i, l] = X[i * L + l]
-    return n_ok, n_fast
+    return n_ok, n_fast, n_laned
 '''
+
+_OUTPUTS = """
+@njit(**LEAF)
+def lanes_outputs(t, nl, status, ig, iw, X, DX, AUX, GA, WO, VO, YC, WR, tg, gcl, hcl, eq, wt, wv, nw, layout, tau,
+                  blim, rlim):
+    \"\"\"`output` at t (s) of the running lanes together (`out_stage`, `out_aux`) when every one is
+    on one grid piece there: slopes into DX, outputs into AUX (lanes-last), GA left holding G at
+    t as each single run's ga. False, nothing done, when they are not (then lane by lane).\"\"\"
+    jg = np.int64(-1)
+    for l in range(nl):
+        if status[l] != OK:
+            continue
+        j = find_interval(tg, t, ig[l])
+        if jg >= 0 and j != jg:
+            return False
+        jg = j
+    if jg < 0:
+        return False
+    s_o = t - tg[jg]
+    for l in range(nl):  # each lane's nose wind and speed, as `output`
+        if status[l] != OK:
+            continue
+        wtl = wt[l, :nw[l]]
+        jw = find_interval(wtl, t, iw[l])
+        WO[l] = wind_at(wtl, wv[l, :nw[l]], wind_interval(wtl, t, jw), t)
+        VO[l] = eq[l, jg, 0, 0] + s_o * eq[l, jg, 1, 0]
+        # the nose wind's slope (no gust penetration: station_wind_rate reads neither e nor the slopes)
+        WR[l] = station_wind_rate(t, 0, jw, wtl, wv[l, :nw[l]], layout, VO, 0.0, 0.0)
+    lanes_interp1(gcl, jg, s_o, GA)
+    out_stage(nl, X, DX, GA, WO, YC, tau, blim, rlim)
+    out_aux(nl, s_o, jg, X, DX, AUX, GA, gcl, hcl, WO, VO, YC, WR)
+    return True
+"""
+
 
 
 def lanes_source(p, idx) -> str:
@@ -283,14 +422,16 @@ def lanes_source(p, idx) -> str:
     for st, g, wind in ((1, "GA", 0), (2, "GB", 1), (3, "GB", 1), (4, "GC", 2)):
         lines += _stage_loop(p, idx, st, g, wind)
     lines += _update_loop(p)
-    return "\n".join(lines) + "\n" + _DRIVER.replace("{stride}", str(LANE_STRIDE))
+    lines += _output_loops(p, idx)
+    return ("\n".join(lines) + "\n"
+            + _DRIVER.replace("{outputs}", _OUTPUTS.strip()).replace("{stride}", str(LANE_STRIDE)))
 
 
-def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(gcs, hcs, gcl, eqs) of `peaks_lanes` for the lanes' compiled models (one pattern p):
-    each lane's compact tables stacked lane-major, G's lanes-last (pieces, 3, entries *
-    LANE_STRIDE; lanes beyond len(models) zero) and the lanes' extras tables stacked.
-    stacked(name, shape) -> an array to fill, a different one for each name (default
+def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, ...]:
+    """(gcs, hcs, gcl, hcl, eqs) of `peaks_lanes` for the lanes' compiled models (one pattern
+    p): each lane's compact tables stacked lane-major, G's and H's lanes-last (pieces, 3,
+    entries * LANE_STRIDE; lanes beyond len(models) zero) and the lanes' extras tables
+    stacked. stacked(name, shape) -> an array to fill, a different one for each name (default
     np.empty; montecarlo/peaks.py passes buffers it keeps per thread: a fresh array of some
     MB costs more in page faults than the copy)."""
     from simcore.integrate.generated import entry_index
@@ -304,11 +445,16 @@ def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, np.ndarray, np.nda
     hcs = stacked("hcs", (nl, hq0.shape[0], 3, hj.size))
     eqs = stacked("eqs", (nl, *eq0.shape))
     gcl = stacked("gcl", (gq0.shape[0], 3, gj.size, LANE_STRIDE))
+    hcl = stacked("hcl", (hq0.shape[0], 3, hj.size, LANE_STRIDE))
     gcl[..., nl:] = 0.0
+    hcl[..., nl:] = 0.0
     for l, m in enumerate(models):
         system = m.system
         gcs[l] = system.gq[:, :, gj, gr]
         hcs[l] = system.hq[:, :, hj, hr]
         eqs[l] = system.eq
         gcl[..., l] = gcs[l]
-    return gcs, hcs, gcl.reshape(gq0.shape[0], 3, gj.size * LANE_STRIDE), eqs
+        hcl[..., l] = hcs[l]
+    pieces = gq0.shape[0]
+    return (gcs, hcs, gcl.reshape(pieces, 3, gj.size * LANE_STRIDE), hcl.reshape(pieces, 3, hj.size * LANE_STRIDE),
+            eqs)

@@ -249,6 +249,9 @@ def lanes_kernel(models: list[CompiledModel]):
 lockstep_steps = [0]
 """Steps the generated lanes kernel has taken in lockstep in this process (its lane loops;
 the steps that some lane splits at a breakpoint go lane by lane): a diagnostic."""
+laned_outputs = [0]
+"""Outputs the generated lanes kernel has formed for all its lanes at once in this process
+(the others lane by lane): a diagnostic."""
 
 
 def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap, kernel=None
@@ -264,7 +267,7 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
     gen = lanes_kernel(models) if kernel is None else kernel
     tg, rows = first.system.t, first.system.rows
     if gen:
-        gcs, hcs, gcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer)
+        gcs, hcs, gcl, hcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer)
     else:
         arrays = [m.system.kernel_arrays() for m in models]
         gq, hq, eq = (_stacked([a[k] for a in arrays], f"table{k}") for k in (1, 2, 3))
@@ -284,10 +287,11 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
         b = min(n_out - 1, a + per_piece)
         t_a, steps = first.t0 + a * every * h, (b - a) * every
         if gen:
-            n_ok, fast = gen[0].peaks_lanes(tg, eq, wt, wv, nw, bps, first.layout, first.params, x, t_a, h, steps,
+            n_ok, fast, laned = gen[0].peaks_lanes(tg, eq, wt, wv, nw, bps, first.layout, first.params, x, t_a, h, steps,
                                             every, a == 0, smap.ptr, smap.index, smap.coef, smap.ref, smap.lim, best,
-                                            val, tim, x_end, status, gcs, hcs, gcl)
+                                            val, tim, x_end, status, gcs, hcs, gcl, hcl)
             lockstep_steps[0] += fast
+            laned_outputs[0] += laned
             generated.mark_ready(gen[1], "peaks_lanes")
         else:
             n_ok = rk4_peaks_lanes(tg, gq, hq, eq, rows, wt, wv, nw, bps, first.layout, first.params, x, t_a, h,
