@@ -20,8 +20,8 @@ and wind values (looked up per lane, as `generated.advance` does); a step that s
 splits at a breakpoint is taken lane by lane by the single run's `advance`. The outputs
 (every out_every steps) are formed for all lanes by lane loops too (`out_stage`, `out_aux`:
 the lines of the single run's `output`, G interpolated at the output time as it does) when
-every lane is on one grid piece there, else by each lane's `output`; then each lane's
-`observe` updates its peaks. A lane that blows up (the
+every lane is on one grid piece there, and the peaks updated by `lanes_observe` (observe's
+sums, lanes-last); else by each lane's `output` and `observe`. A lane that blows up (the
 `common.blown_up` rule) or leaves a signal limit gets that status and is frozen (state
 zeroed, no longer observed), as in integrate/lanes.py; the batch reruns its run on the
 single-run path, which words the failure.
@@ -227,13 +227,45 @@ def lanes_interp1(gcl, ig, s, ga):
 
 
 @njit(**LEAF)
-def lane_get(l, X, DX, AUX, xl, dxl, auxl):
-    """Lane l of the states X, slopes DX and outputs AUX (lanes-last) into xl, dxl, auxl."""
-    for i in range(xl.shape[0]):
-        xl[i] = X[i * LANES + l]
-        dxl[i] = DX[i * LANES + l]
-    for a in range(auxl.shape[0]):
-        auxl[a] = AUX[a * LANES + l]
+def lanes_observe(t, nl, status, X, DX, AUX, nx, ptr, index, coef, ref, lim, best, val, tim, S, HIT, OVER):
+    """`peaks.observe` of every lane still OK at time t (s), from its states X, slopes DX and
+    outputs AUX (lanes-last), term by term in observe's order (the same bits); OVER[l]: lane l
+    has a bounded signal outside its limit. S and HIT (signals * LANES) are scratch."""
+    n = ref.shape[0]
+    for l in range(nl):
+        OVER[l] = False
+    for i in range(n):
+        if ptr[i] == ptr[i + 1]:  # no terms: observe's sum is 0.0
+            for l in range(nl):
+                S[i * LANES + l] = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = index[k]
+            src, col = (X, j) if j < nx else ((DX, j - nx) if j < 2 * nx else (AUX, j - 2 * nx))
+            c = coef[k]
+            if k == ptr[i]:  # one term: the trace's own product, bit for bit
+                for l in range(nl):
+                    S[i * LANES + l] = c * src[col * LANES + l]
+            else:
+                for l in range(nl):
+                    S[i * LANES + l] = S[i * LANES + l] + c * src[col * LANES + l]
+        if lim[i] < np.inf:
+            for l in range(nl):
+                OVER[l] = OVER[l] or not (abs(S[i * LANES + l]) <= lim[i])
+    for i in range(n):
+        for l in range(nl):
+            HIT[i * LANES + l] = False
+        if ref[i] == i:
+            for l in range(nl):
+                a, b = abs(S[i * LANES + l]), best[l, i]
+                if status[l] == OK and (a > b or (a != a and b == b)):  # numpy argmax: first largest, first NaN
+                    best[l, i] = a
+                    HIT[i * LANES + l] = True
+    for i in range(n):
+        r = ref[i]
+        for l in range(nl):
+            if HIT[r * LANES + l]:
+                val[l, i] = S[i * LANES + l]
+                tim[l, i] = t
 
 
 {outputs}
@@ -268,6 +300,8 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     X, K, W = np.zeros(n * L), np.zeros(4 * n * L), np.zeros(3 * L)
     DX, AUX = np.zeros(n * L), np.zeros(A_SIZE * L)
     WO, VO, YC, WR = np.zeros(L), np.ones(L), np.zeros(L), np.zeros(L)
+    S, HIT = np.zeros(ref.shape[0] * L), np.zeros(ref.shape[0] * L, dtype=np.bool_)
+    OVER = np.zeros(L, dtype=np.bool_)
     G3 = np.zeros((3, nk))
     xl, dxl, fail = np.empty(n), np.empty(n), np.empty(n)
     auxl, el = np.empty(A_SIZE), np.empty(eq.shape[3])
@@ -355,11 +389,9 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
         if (k + 1) % out_every == 0 and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], WO, VO, YC, WR,
                                                       tg, gcl, hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
             n_laned += 1
-            for l in range(nl):  # the lanes' outputs formed together: each lane's `observe`
-                if status[l] != OK:
-                    continue
-                lane_get(l, X, DX, AUX, xl, dxl, auxl)
-                if observe(tb, xl, dxl, auxl, ptr, index, coef, ref, lim, best[l], val[l], tim[l], s, hit):
+            lanes_observe(tb, nl, status, X, DX, AUX, n, ptr, index, coef, ref, lim, best, val, tim, S, HIT, OVER)
+            for l in range(nl):
+                if status[l] == OK and OVER[l]:
                     status[l] = EXCEEDED
                     lane_freeze(l, X, n)
                     n_ok -= 1
