@@ -192,17 +192,20 @@ def lane_freeze(l, X, n):
 
 
 @njit(**LEAF)
-def lanes_guard(nl, n, X, status):
-    """The `common.blown_up` rule per lane still OK: NON_FINITE and frozen if it breaks it.
+def lanes_guard(nl, n, X, status, GOOD):
+    """The `common.blown_up` rule per lane still OK: NON_FINITE and frozen if it breaks it
+    (GOOD, nl booleans, scratch: the rule over the states, a loop over the lanes per state).
     Returns the lanes still OK."""
+    for l in range(nl):
+        GOOD[l] = True
+    for i in range(n):
+        for l in range(nl):
+            GOOD[l] = GOOD[l] & (abs(X[i * LANES + l]) < BLOWUP)
     n_ok = 0
     for l in range(nl):
         if status[l] != OK:
             continue
-        good = True
-        for i in range(n):
-            good = good and abs(X[i * LANES + l]) < BLOWUP
-        if good:
+        if GOOD[l]:
             n_ok += 1
         else:
             status[l] = NON_FINITE
@@ -301,7 +304,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     DX, AUX = np.zeros(n * L), np.zeros(A_SIZE * L)
     WO, VO, YC, WR = np.zeros(L), np.ones(L), np.zeros(L), np.zeros(L)
     S, HIT = np.zeros(ref.shape[0] * L), np.zeros(ref.shape[0] * L, dtype=np.bool_)
-    OVER = np.zeros(L, dtype=np.bool_)
+    OVER, GOOD = np.zeros(L, dtype=np.bool_), np.zeros(L, dtype=np.bool_)
     G3 = np.zeros((3, nk))
     xl, dxl, fail = np.empty(n), np.empty(n), np.empty(n)
     auxl, el = np.empty(A_SIZE), np.empty(eq.shape[3])
@@ -319,7 +322,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
         for i in range(n):
             X[i * L + l] = x0[i, l]
     nbp = bps.shape[1]
-    n_ok = lanes_guard(nl, n, X, status)
+    n_ok = lanes_guard(nl, n, X, status, GOOD)
     ia = np.int64(0)
     n_fast = n_laned = 0
     for l in range(nl):
@@ -371,7 +374,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
             for l in range(nl):  # stage 4's winds become the next step's stage 1 winds
                 W[l] = W[2 * L + l]
             ia = (ia + 2) % 3
-            n_ok = lanes_guard(nl, n, X, status)
+            n_ok = lanes_guard(nl, n, X, status, GOOD)
             n_fast += 1
         else:  # a lane splits this step at a breakpoint: each lane by the single run's advance
             for l in range(nl):
