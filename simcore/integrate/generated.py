@@ -43,7 +43,7 @@ from types import ModuleType
 import numpy as np
 
 from simcore import jit_cache
-from simcore.integrate.generated_lanes import lanes_source
+from simcore.integrate.generated_lanes import lanes_source, nonzero_outside
 from simcore.integrate.rk4 import RK4_B
 from simcore.model.layout import L_ACT, L_NX, L_OACT, L_PEN
 
@@ -122,8 +122,8 @@ def covers(pattern: Pattern, model) -> bool:
                          pattern.rows):
         return False
     system = model.system
-    return not (np.any(nonzero_mask(system.gq) & _outside(pattern.entries, system.gq.shape[2:]))
-                or np.any(nonzero_mask(system.hq) & _outside(pattern.hentries, system.hq.shape[2:])))
+    return not (nonzero_outside(system.gq, _outside(pattern.entries, system.gq.shape[2:]))
+                or nonzero_outside(system.hq, _outside(pattern.hentries, system.hq.shape[2:])))
 
 
 def entry_index(pairs) -> tuple[np.ndarray, np.ndarray]:

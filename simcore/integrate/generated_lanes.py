@@ -35,6 +35,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+from numba import njit
 
 from simcore.integrate.rk4 import RK4_B
 
@@ -485,11 +486,35 @@ def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, ...]:
     hcl[..., nl:] = 0.0
     for l, m in enumerate(models):
         system = m.system
-        gcs[l] = system.gq[:, :, gj, gr]
-        hcs[l] = system.hq[:, :, hj, hr]
+        gather_entries(system.gq, gj, gr, l, gcs, gcl)
+        gather_entries(system.hq, hj, hr, l, hcs, hcl)
         eqs[l] = system.eq
-        gcl[..., l] = gcs[l]
-        hcl[..., l] = hcs[l]
     pieces = gq0.shape[0]
     return (gcs, hcs, gcl.reshape(pieces, 3, gj.size * LANE_STRIDE), hcl.reshape(pieces, 3, hj.size * LANE_STRIDE),
             eqs)
+
+
+@njit(cache=True, nogil=True)
+def gather_entries(q, js, rs, l, stacked, lanes):
+    """The entries (js[k], rs[k]) of a table q (pieces, 3, nz, rows) into lane l of a compact
+    table stacked lane-major (lanes, pieces, 3, entries) and of one lanes-last (pieces, 3,
+    entries, LANE_STRIDE): stacked[l, p, c, k] = lanes[p, c, k, l] = q[p, c, js[k], rs[k]]."""
+    for p in range(q.shape[0]):
+        for c in range(q.shape[1]):
+            for k in range(js.shape[0]):
+                v = q[p, c, js[k], rs[k]]
+                stacked[l, p, c, k] = v
+                lanes[p, c, k, l] = v
+
+
+@njit(cache=True, nogil=True)
+def nonzero_outside(q, outside):
+    """True if a table q (pieces, 3, nz, rows) has a nonzero (or NaN) entry where `outside`
+    (nz, rows) is True on some piece (`generated.covers`)."""
+    for p in range(q.shape[0]):
+        for c in range(q.shape[1]):
+            for j in range(q.shape[2]):
+                for r in range(q.shape[3]):
+                    if outside[j, r] and q[p, c, j, r] != 0.0:
+                        return True
+    return False

@@ -305,8 +305,9 @@ def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
             for l in range(nl)], status
 
 
-STACK_BUFFERS_KEPT = 16
-"""Stacking buffers kept per thread (one per table shape: three or four per case)."""
+STACK_BUFFERS_KEPT = 32
+"""Stacking buffers kept per thread (one per name and table shape: five per case with the
+generated lanes kernel, three with the generic one)."""
 _BUFFERS = threading.local()
 
 
