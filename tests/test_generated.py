@@ -7,6 +7,8 @@ study's cases (which its Monte Carlo tests compile too)."""
 from __future__ import annotations
 
 import os
+from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -137,6 +139,13 @@ def test_a_dispersed_model_is_covered_by_its_case_pattern(bundled):
     assert generated.covers(p, scaled)
     assert generated.cached_pattern(scaled) == p
     assert not generated.covers(p, bundled.compile("rigid"))  # another layout
+    # an entry of the model's G or H that the pattern lacks: not covered
+    assert not generated.covers(replace(p, entries=p.entries[1:]), scaled)
+    assert not generated.covers(replace(p, hentries=p.hentries[:-1]), scaled)
+    nan = base.system.gq.copy()
+    j, r = next((j, r) for j in range(nan.shape[2]) for r in range(nan.shape[3]) if (j, r) not in p.entries)
+    nan[-1, 2, j, r] = np.nan  # a NaN off the pattern, in the last piece's curvature
+    assert not generated.covers(p, SimpleNamespace(layout=base.layout, system=replace(base.system, gq=nan)))
 
 
 def test_the_generated_module_is_named_by_pattern_and_written_once(bundled, tmp_path, monkeypatch):

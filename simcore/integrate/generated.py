@@ -122,8 +122,9 @@ def covers(pattern: Pattern, model) -> bool:
                          pattern.rows):
         return False
     system = model.system
-    return not (nonzero_outside(system.gq, _outside(pattern.entries, system.gq.shape[2:]))
-                or nonzero_outside(system.hq, _outside(pattern.hentries, system.hq.shape[2:])))
+    gq, hq = np.ascontiguousarray(system.gq), np.ascontiguousarray(system.hq)
+    return not (nonzero_outside(gq, _outside(pattern.entries, gq.shape[2:]))
+                or nonzero_outside(hq, _outside(pattern.hentries, hq.shape[2:])))
 
 
 def entry_index(pairs) -> tuple[np.ndarray, np.ndarray]:

@@ -510,11 +510,12 @@ def gather_entries(q, js, rs, l, stacked, lanes):
 @njit(cache=True, nogil=True)
 def nonzero_outside(q, outside):
     """True if a table q (pieces, 3, nz, rows) has a nonzero (or NaN) entry where `outside`
-    (nz, rows) is True on some piece (`generated.covers`)."""
-    for p in range(q.shape[0]):
-        for c in range(q.shape[1]):
-            for j in range(q.shape[2]):
-                for r in range(q.shape[3]):
-                    if outside[j, r] and q[p, c, j, r] != 0.0:
-                        return True
-    return False
+    (nz, rows) is True on some piece (`generated.covers`; no early exit, so the loop over the
+    entries vectorises)."""
+    m = outside.size
+    flat, off = q.reshape(q.shape[0] * q.shape[1], m), outside.reshape(m)
+    found = False
+    for p in range(flat.shape[0]):
+        for k in range(m):
+            found = found | ((flat[p, k] != 0.0) & off[k])
+    return found
