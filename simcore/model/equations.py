@@ -117,17 +117,25 @@ def cholesky_factor(a, n):
 
 @njit(**LEAF, inline="always")
 def cholesky_solve(a, b, n):
-    """Solve with the factor of `cholesky_factor` in place (b <- a^-1 b)."""
+    """Solve with the factor of `cholesky_factor` in place for every column of b (n x m):
+    b <- a^-1 b, each column's operations in the order of one right-hand side."""
+    m = b.shape[1]
     for i in range(n):
-        s = b[i]
         for k in range(i):
-            s -= a[i, k] * b[k]
-        b[i] = s * a[i, i]
+            aik = a[i, k]
+            for j in range(m):
+                b[i, j] -= aik * b[k, j]
+        aii = a[i, i]
+        for j in range(m):
+            b[i, j] = b[i, j] * aii
     for i in range(n - 1, -1, -1):
-        s = b[i]
         for k in range(i + 1, n):
-            s -= a[k, i] * b[k]
-        b[i] = s * a[i, i]
+            aki = a[k, i]
+            for j in range(m):
+                b[i, j] -= aki * b[k, j]
+        aii = a[i, i]
+        for j in range(m):
+            b[i, j] = b[i, j] * aii
 
 
 @njit(**LEAF, inline="always")
@@ -190,26 +198,34 @@ def actuator(order, beta, beta_dot, beta_c, tau, wact, zact, blim, rlim):
 
 
 @njit(**LEAF, inline="always")
-def actuator_rows(x, beta_c, layout, params, dx):
-    """The actuator rows of dx (`actuator` at the state x and command beta_c); returns the
-    deflection rate."""
+def actuator_rows(x, beta_c, layout, params, dx, j):
+    """The actuator rows of column j of dx (`actuator` at column j of the states x and the
+    command beta_c); returns the deflection rate."""
     oact = layout[L_OACT]
     order = layout[L_ACT]
-    bdot, bdd = actuator(order, x[oact], x[oact + 1] if order == 2 else 0.0, beta_c, params[P_TAU],
+    bdot, bdd = actuator(order, x[oact, j], x[oact + 1, j] if order == 2 else 0.0, beta_c, params[P_TAU],
                          params[P_WACT], params[P_ZACT], params[P_BLIM], params[P_RLIM])
-    dx[oact] = bdot
+    dx[oact, j] = bdot
     if order == 2:
-        dx[oact + 1] = bdd
+        dx[oact + 1, j] = bdd
     return bdot
+
+
+DERIVATIVES_EXTRA = 10
+"""Rows of `derivatives`' scratch beyond 2 npt + na + ns (per-column sums and sensor values)."""
 
 
 @njit(**LEAF)
 def derivatives(x, c, wn, w0, layout, params, dx, aux, mr, br, work):
-    """dx = f(x) at one instant with coefficients `c` and station winds `wn` (m/s).
+    """dx = f(x) at one instant with coefficients `c` and station winds `wn` (m/s), for every
+    column of x (nx x m states), wn (na x m) and dx (nx x m) at once: each column's
+    operations are those of one state in the same order (the same bits), the columns the
+    innermost loops.
 
     mr holds the factored reduced mass matrix of `mass_factor` at the same coefficients;
-    br (>= nr) and work (>= 2 npt + na + ns) are scratch. aux receives the auxiliary outputs
-    (layout.A_*).
+    br (>= nr x m) and work (>= 2 npt + na + ns + DERIVATIVES_EXTRA x m) are scratch. aux
+    (A_SIZE x m) receives the auxiliary outputs (layout.A_*); w0 (m/s) is the nose wind of
+    every column.
     """
     nb = layout[L_NB]
     ns = layout[L_NS]
@@ -219,6 +235,8 @@ def derivatives(x, c, wn, w0, layout, params, dx, aux, mr, br, work):
     npt = N_FIXED_POINTS + ns + na
     bcols = BEND_HEAD + 2 * npt
     b0 = N_SCALAR + SLOSH_COLS * ns + AERO_COLS * na
+    mc = x.shape[1]
+    oact = layout[L_OACT]
 
     m = c[C_M]
     thrust = c[C_F]
@@ -228,165 +246,190 @@ def derivatives(x, c, wn, w0, layout, params, dx, aux, mr, br, work):
     vel = c[C_V]
     xe = c[C_XE]
     xd = c[C_XD]
-
-    yd = x[nq]
-    phi = x[1]
-    phid = x[nq + 1]
-    beta = x[layout[L_OACT]]
+    # per-column scratch rows beyond the tabulated points
+    fb = 2 * npt + na
+    ex = fb + ns
+    r_spe, r_spd, r_phi_i, r_rate_in, r_acc_in, r_rate, r_acc, r_u, r_beta_c, r_cmd = (
+        ex, ex + 1, ex + 2, ex + 3, ex + 4, ex + 5, ex + 6, ex + 7, ex + 8, ex + 9)
 
     # theta(x_k) at every tabulated point: work[0:npt]; bending part of udot at the aero
     # points: work[npt + k]
     for k in range(npt):
-        work[k] = phi
-        work[npt + k] = 0.0
+        for j in range(mc):
+            work[k, j] = x[1, j]
+            work[npt + k, j] = 0.0
     for v in range(nb):
         bb = b0 + bcols * v + BEND_HEAD
-        qv = x[2 + v]
-        qvd = x[nq + 2 + v]
         for k in range(npt):
-            work[k] -= c[bb + npt + k] * qv
+            ck = c[bb + npt + k]
+            for j in range(mc):
+                work[k, j] -= ck * x[2 + v, j]
         for k in range(N_FIXED_POINTS + ns, npt):
-            work[npt + k] += c[bb + k] * qvd
+            ck = c[bb + k]
+            for j in range(mc):
+                work[npt + k, j] += ck * x[nq + 2 + v, j]
     # aero normal forces N_i (N) at each station: work[2npt + i]
     ab = N_SCALAR + SLOSH_COLS * ns
     for i in range(na):
         xi = c[ab + AERO_COLS * i]
+        cn = c[ab + AERO_COLS * i + 1]
         k = N_FIXED_POINTS + ns + i
-        udot = yd - xi * phid + work[npt + k]
-        alpha = work[k] - (udot - wn[i]) / vel
-        work[2 * npt + i] = c[ab + AERO_COLS * i + 1] * alpha
+        for j in range(mc):
+            udot = x[nq, j] - xi * x[nq + 1, j] + work[npt + k, j]
+            alpha = work[k, j] - (udot - wn[i, j]) / vel
+            work[2 * npt + i, j] = cn * alpha
 
     # generalised forces Q (the mass matrix is factored already: mass_factor)
     for i in range(nr):
-        br[i] = 0.0
-    th_e = work[P_E]
-    th_d = work[P_D]
-    br[0] = thrust * th_e - drag * th_d + f2 * beta
-    br[1] = -xe * f2 * beta
+        for j in range(mc):
+            br[i, j] = 0.0
+    for j in range(mc):
+        beta = x[oact, j]
+        br[0, j] = thrust * work[P_E, j] - drag * work[P_D, j] + f2 * beta
+        br[1, j] = -xe * f2 * beta
     for i in range(na):
-        n_i = work[2 * npt + i]
-        br[0] += n_i
-        br[1] -= c[ab + AERO_COLS * i] * n_i
+        xa = c[ab + AERO_COLS * i]
+        for j in range(mc):
+            n_i = work[2 * npt + i, j]
+            br[0, j] += n_i
+            br[1, j] -= xa * n_i
     # sums of Y'_mu at E and D over the modes (follower thrust and drag)
-    spe = 0.0
-    spd = 0.0
+    for j in range(mc):
+        work[r_spe, j] = 0.0
+        work[r_spd, j] = 0.0
     for v in range(nb):
         bb = b0 + bcols * v + BEND_HEAD
-        spe += c[bb + npt + P_E] * x[2 + v]
-        spd += c[bb + npt + P_D] * x[2 + v]
+        ce = c[bb + npt + P_E]
+        cd = c[bb + npt + P_D]
+        for j in range(mc):
+            work[r_spe, j] += ce * x[2 + v, j]
+            work[r_spd, j] += cd * x[2 + v, j]
     for v in range(nb):
         hb = b0 + bcols * v
         bb = hb + BEND_HEAD
         wv = c[hb]
         zv = c[hb + 1]
         mv = c[hb + 2]
-        qv = x[2 + v]
         ye = c[bb + P_E]
         yde = c[bb + npt + P_E]
         ydr = c[bb + P_D]
         ydd = c[bb + npt + P_D]
-        br[1] += thrust * (xe * yde - ye) * qv - drag * (xd * ydd - ydr) * qv
-        f = -mv * (2.0 * zv * wv * x[nq + 2 + v] + wv * wv * qv)
-        f += ye * f2 * beta - thrust * ye * spe + drag * ydr * spd
-        for i in range(na):
-            f += c[bb + N_FIXED_POINTS + ns + i] * work[2 * npt + i]
-        br[2 + v] = f
+        for j in range(mc):
+            qv = x[2 + v, j]
+            br[1, j] += thrust * (xe * yde - ye) * qv - drag * (xd * ydd - ydr) * qv
+            f = -mv * (2.0 * zv * wv * x[nq + 2 + v, j] + wv * wv * qv)
+            f += ye * f2 * x[oact, j] - thrust * ye * work[r_spe, j] + drag * ydr * work[r_spd, j]
+            for i in range(na):
+                f += c[bb + N_FIXED_POINTS + ns + i] * work[2 * npt + i, j]
+            br[2 + v, j] = f
     # slosh: pitch term g m_s y_s, bending term -g m_s Y'_v(x_s) y_s; Q -= sum_s m_s a_s f_s;
     # the slosh forcing f_s is kept in work[2npt + na + s] for the slosh accelerations below
-    fb = 2 * npt + na
     for s in range(ns):
         sb = N_SCALAR + SLOSH_COLS * s
         ms = c[sb]
         xs = c[sb + 1]
         ws = c[sb + 2]
         zs = c[sb + 3]
-        ys = x[nr + s]
-        ysd = x[nq + nr + s]
         k = N_FIXED_POINTS + s
-        fs = -2.0 * zs * ws * ysd - ws * ws * ys + g * work[k]
-        work[fb + s] = fs
-        br[1] += g * ms * ys
-        # a_s = [1, -x_s, Y_v(x_s)]
-        br[0] -= ms * fs
-        br[1] += ms * xs * fs
-        for v in range(nb):
-            bb = b0 + bcols * v + BEND_HEAD
-            br[2 + v] -= ms * (c[bb + k] * fs + g * c[bb + npt + k] * ys)
+        for j in range(mc):
+            ys = x[nr + s, j]
+            ysd = x[nq + nr + s, j]
+            fs = -2.0 * zs * ws * ysd - ws * ws * ys + g * work[k, j]
+            work[fb + s, j] = fs
+            br[1, j] += g * ms * ys
+            # a_s = [1, -x_s, Y_v(x_s)]
+            br[0, j] -= ms * fs
+            br[1, j] += ms * xs * fs
+            for v in range(nb):
+                bb = b0 + bcols * v + BEND_HEAD
+                br[2 + v, j] -= ms * (c[bb + k] * fs + g * c[bb + npt + k] * ys)
     cholesky_solve(mr, br, nr)
     # positions' derivatives and accelerations
     for i in range(nq):
-        dx[i] = x[nq + i]
+        for j in range(mc):
+            dx[i, j] = x[nq + i, j]
     for i in range(nr):
-        dx[nq + i] = br[i]
+        for j in range(mc):
+            dx[nq + i, j] = br[i, j]
     for s in range(ns):
         xs = c[N_SCALAR + SLOSH_COLS * s + 1]
         k = N_FIXED_POINTS + s
-        ud2 = br[0] - xs * br[1]
-        for v in range(nb):
-            ud2 += c[b0 + bcols * v + BEND_HEAD + k] * br[2 + v]
-        dx[nq + nr + s] = -ud2 + work[fb + s]  # yddot_s = -a_s . rddot + f_s
+        for j in range(mc):
+            ud2 = br[0, j] - xs * br[1, j]
+            for v in range(nb):
+                ud2 += c[b0 + bcols * v + BEND_HEAD + k] * br[2 + v, j]
+            dx[nq + nr + s, j] = -ud2 + work[fb + s, j]  # yddot_s = -a_s . rddot + f_s
 
     # sensors: attitude gyro, rate gyro, accelerometer (docs/model.md section 4)
-    phi_i = work[P_G]
-    rate_in = phid
-    acc_in = br[0] - c[C_XA] * br[1] - g * work[P_A]
+    for j in range(mc):
+        work[r_phi_i, j] = work[P_G, j]
+        work[r_rate_in, j] = x[nq + 1, j]
+        work[r_acc_in, j] = br[0, j] - c[C_XA] * br[1, j] - g * work[P_A, j]
     for v in range(nb):
         bb = b0 + bcols * v + BEND_HEAD
-        rate_in -= c[bb + npt + P_R] * x[nq + 2 + v]
-        acc_in += c[bb + P_A] * br[2 + v]
+        cr = c[bb + npt + P_R]
+        ca = c[bb + P_A]
+        for j in range(mc):
+            work[r_rate_in, j] -= cr * x[nq + 2 + v, j]
+            work[r_acc_in, j] += ca * br[2 + v, j]
     og = layout[L_OGY]
-    if layout[L_GYRO] == 2:
-        wr = params[P_WR]
-        rate = x[og]
-        dx[og] = x[og + 1]
-        dx[og + 1] = wr * wr * (rate_in - rate) - 2.0 * params[P_ZR] * wr * x[og + 1]
-    else:
-        rate = rate_in
     oa = layout[L_OAC]
-    if layout[L_ACC] == 2:
-        wa = params[P_WAC]
-        acc = x[oa]
-        dx[oa] = x[oa + 1]
-        dx[oa + 1] = wa * wa * (acc_in - acc) - 2.0 * params[P_ZAC] * wa * x[oa + 1]
-    else:
-        acc = acc_in
-    # control law with lags: p2 bc'' + p1 bc' + bc = a0 phi_i + a1 r + g2 A
-    u = c[C_A0] * phi_i + c[C_A1] * rate + c[C_G2] * acc
     oc = layout[L_OCF]
-    if layout[L_CF] == 0:
-        beta_c = u
-    elif layout[L_CF] == 1:
-        beta_c = x[oc]
-        dx[oc] = (u - beta_c) / params[P_P1]
-    else:
-        beta_c = x[oc]
-        dx[oc] = x[oc + 1]
-        dx[oc + 1] = (u - beta_c - params[P_P1] * x[oc + 1]) / params[P_P2]
-    # optional pure delay of the command (Pade form, simcore/model/delay.py): companion states z_k
     nd = layout[L_DLY]
-    command = beta_c
-    if nd > 0:
-        od = layout[L_ODL]
-        last = beta_c
-        command = params[P_DLY_FEED] * beta_c
-        for k in range(nd):
-            last -= params[P_DLY_D + k] * x[od + k]
-            command += params[P_DLY_C + k] * x[od + k]
-            if k < nd - 1:
-                dx[od + k] = x[od + k + 1]
-        dx[od + nd - 1] = last
-    # actuator with deflection and rate limits
-    bdot = actuator_rows(x, command, layout, params, dx)
+    od = layout[L_ODL]
+    for j in range(mc):
+        rate_in = work[r_rate_in, j]
+        acc_in = work[r_acc_in, j]
+        if layout[L_GYRO] == 2:
+            wr = params[P_WR]
+            rate = x[og, j]
+            dx[og, j] = x[og + 1, j]
+            dx[og + 1, j] = wr * wr * (rate_in - rate) - 2.0 * params[P_ZR] * wr * x[og + 1, j]
+        else:
+            rate = rate_in
+        if layout[L_ACC] == 2:
+            wa = params[P_WAC]
+            acc = x[oa, j]
+            dx[oa, j] = x[oa + 1, j]
+            dx[oa + 1, j] = wa * wa * (acc_in - acc) - 2.0 * params[P_ZAC] * wa * x[oa + 1, j]
+        else:
+            acc = acc_in
+        work[r_rate, j] = rate
+        work[r_acc, j] = acc
+        # control law with lags: p2 bc'' + p1 bc' + bc = a0 phi_i + a1 r + g2 A
+        u = c[C_A0] * work[r_phi_i, j] + c[C_A1] * rate + c[C_G2] * acc
+        if layout[L_CF] == 0:
+            beta_c = u
+        elif layout[L_CF] == 1:
+            beta_c = x[oc, j]
+            dx[oc, j] = (u - beta_c) / params[P_P1]
+        else:
+            beta_c = x[oc, j]
+            dx[oc, j] = x[oc + 1, j]
+            dx[oc + 1, j] = (u - beta_c - params[P_P1] * x[oc + 1, j]) / params[P_P2]
+        # optional pure delay of the command (Pade form, simcore/model/delay.py): companion states z_k
+        command = beta_c
+        if nd > 0:
+            last = beta_c
+            command = params[P_DLY_FEED] * beta_c
+            for k in range(nd):
+                last -= params[P_DLY_D + k] * x[od + k, j]
+                command += params[P_DLY_C + k] * x[od + k, j]
+                if k < nd - 1:
+                    dx[od + k, j] = x[od + k + 1, j]
+            dx[od + nd - 1, j] = last
+        # actuator with deflection and rate limits
+        bdot = actuator_rows(x, command, layout, params, dx, j)
 
-    aux[A_BETA_C] = beta_c
-    aux[A_COMMAND] = command
-    aux[A_BETA_DOT] = bdot
-    aux[A_WIND] = w0
-    aux[A_ALPHA] = phi - (yd - w0) / vel
-    aux[A_PHI_I] = phi_i
-    aux[A_RATE] = rate
-    aux[A_ACCEL] = acc
-    aux[A_ACCEL_IN] = acc_in
+        aux[A_BETA_C, j] = beta_c
+        aux[A_COMMAND, j] = command
+        aux[A_BETA_DOT, j] = bdot
+        aux[A_WIND, j] = w0
+        aux[A_ALPHA, j] = x[1, j] - (x[nq, j] - w0) / vel
+        aux[A_PHI_I, j] = work[r_phi_i, j]
+        aux[A_RATE, j] = rate
+        aux[A_ACCEL, j] = acc
+        aux[A_ACCEL_IN, j] = acc_in
 
 
 @njit(**LEAF)

@@ -46,7 +46,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit
 
-from simcore.model.equations import derivatives, find_interval, interp_row, mass_factor
+from simcore.model.equations import DERIVATIVES_EXTRA, derivatives, find_interval, interp_row, mass_factor
 from simcore.model.layout import (
     A_ACCEL, A_ACCEL_IN, A_ALPHA, A_BETA_C, A_COMMAND, A_PHI_I, A_RATE, A_SIZE, AERO_COLS, C_V, C_XN, L_NA, L_NB, L_NS,
     L_NX, L_OACT, L_PEN, N_FIXED_POINTS, N_SCALAR, SLOSH_COLS,
@@ -65,8 +65,9 @@ LANES = 4
 def _system_kernel(times, tn, tab, slope, layout, params, g, h, e, c, mr, br, work, x, wn, dx, aux):
     """G^T into g[k] (nz x ng), H^T into h[k] (nz x A_SIZE) and the extras into e[k] (1 + na)
     exactly at every time times[k]: the coefficients interpolated there (`interp_row`), then
-    `derivatives` at each unit vector of z = [x, w_n]; c, mr, br, work, x, wn, dx, aux are
-    scratch. Returns the index of the earliest time whose reduced mass matrix is not positive
+    `derivatives` at the unit vectors of z = [x, w_n], all columns in one call; c, mr, br,
+    work, x, wn, dx, aux are scratch (x, wn, dx, aux, br, work: a column per entry of z).
+    Returns the index of the earliest time whose reduced mass matrix is not positive
     definite, or -1."""
     ns = layout[L_NS]
     na = layout[L_NA]
@@ -75,10 +76,21 @@ def _system_kernel(times, tn, tab, slope, layout, params, g, h, e, c, mr, br, wo
     ng = layout[L_OACT] - nq + 1
     nw = g.shape[1] - nx  # station-wind columns: na, or 1 (the nose wind) without gust penetration
     ab = N_SCALAR + SLOSH_COLS * ns
-    for i in range(nx):
-        x[i] = 0.0
+    ncol = nx + nw
+    for i in range(x.shape[0]):
+        for j in range(ncol):
+            x[i, j] = 0.0
     for i in range(wn.shape[0]):
-        wn[i] = 0.0
+        for j in range(ncol):
+            wn[i, j] = 0.0
+    for j in range(nx):  # column j of z = [x, w_n]: the unit vector e_j
+        x[j, j] = 1.0
+    for j in range(nx, ncol):
+        if nw == na:
+            wn[j - nx, j] = 1.0
+        else:
+            for i in range(na):
+                wn[i, j] = 1.0  # every station sees the nose wind
     bad = -1
     ic = np.int64(0)  # not the literal 0: typing the loop tries it and compiles a second find_interval
     for k in range(times.shape[0]):
@@ -92,27 +104,15 @@ def _system_kernel(times, tn, tab, slope, layout, params, g, h, e, c, mr, br, wo
             if bad < 0 or t < times[bad]:
                 bad = k
             continue
-        for j in range(nx + nw):
-            if j < nx:
-                x[j] = 1.0
-            elif nw == na:
-                wn[j - nx] = 1.0
-            else:
-                for i in range(na):
-                    wn[i] = 1.0  # every station sees the nose wind
-            derivatives(x, c, wn, 0.0, layout, params, dx, aux, mr, br, work)
+        derivatives(x, c, wn, 0.0, layout, params, dx, aux, mr, br, work)  # every column at once
+        for j in range(ncol):
             for r in range(ng - 1):
-                g[k, j, r] = dx[nq + r]
-            g[k, j, ng - 1] = aux[A_COMMAND]  # the actuator input (delayed with a command delay)
+                g[k, j, r] = dx[nq + r, j]
+            g[k, j, ng - 1] = aux[A_COMMAND, j]  # the actuator input (delayed with a command delay)
             # H: the linear outputs (A_BETA_DOT and A_WIND are set by the stage; w_0 = 0 here,
             # so A_ALPHA holds phi - ydot/V)
             for a in (A_BETA_C, A_ALPHA, A_PHI_I, A_RATE, A_ACCEL, A_ACCEL_IN):
-                h[k, j, a] = aux[a]
-            if j < nx:
-                x[j] = 0.0
-            else:
-                for i in range(na):
-                    wn[i] = 0.0
+                h[k, j, a] = aux[a, j]
     return bad
 
 
@@ -126,8 +126,9 @@ def system_nodes(times, tn, tab, slope, layout, params):
     ng, n = int(layout[L_OACT]) - (2 + nb + ns) + 1, len(times)
     g, h, e = np.zeros((n, nz, ng)), np.zeros((n, nz, A_SIZE)), np.zeros((n, 1 + na))
     nr, npt = 2 + nb, N_FIXED_POINTS + ns + na
-    scratch = (np.empty(tab.shape[1]), np.empty((nr, nr)), np.empty(nr), np.empty(2 * npt + na + ns), np.empty(nx),
-               np.empty(max(na, 1)), np.empty(nx), np.empty(A_SIZE))
+    scratch = (np.empty(tab.shape[1]), np.empty((nr, nr)), np.empty((nr, nz)),
+               np.empty((2 * npt + na + ns + DERIVATIVES_EXTRA, nz)), np.empty((nx, nz)), np.empty((max(na, 1), nz)),
+               np.empty((nx, nz)), np.empty((A_SIZE, nz)))
     bad = _system_kernel(np.ascontiguousarray(times, dtype=float), tn, tab, slope, layout, params, g, h, e, *scratch)
     return g, h, e, int(bad)
 
