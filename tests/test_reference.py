@@ -247,3 +247,42 @@ def test_peaks_match_the_coefficient_interpolated_reference(tmp_path, scenario):
     assert set(got) == set(ref) and len(got) >= 8
     rel = {n: abs(got[n].value - ref[n].value) / abs(ref[n].value) for n in ref}
     assert max(rel.values()) < 1e-6, rel  # observed 1.6e-8 (sp106), 7e-9 (synthetic): both the engine rate
+
+
+@pytest.mark.parametrize("variant", ["lag2_g2", "act2_limits_bind", "gust_penetration"])
+def test_derivatives_of_many_states_give_each_the_bits_of_it_alone(tmp_path, variant):
+    """`equations.derivatives` takes a matrix of states (the system builder's unit vectors,
+    all at once): each column gets exactly what that state alone gets, the actuator's limits
+    (its command beyond the deflection limit in some columns) and the station winds included."""
+    from simcore.model.equations import DERIVATIVES_EXTRA, derivatives, mass_factor
+
+    modify, scale = VARIANTS[variant]
+    model = load(tmp_path, modify).compile("elastic_slosh")
+    lay, p = model.layout, model.params
+    nx, na, ns, nb = (int(lay[k]) for k in (L.L_NX, L.L_NA, L.L_NS, L.L_NB))
+    nr, npt = 2 + nb, L.N_FIXED_POINTS + ns + na
+    rng = np.random.default_rng(zlib.crc32(variant.encode()))
+    t = 10.3
+    i = find_interval(model.t_nodes, t, 0)
+    c = model.table[i] + (t - model.t_nodes[i]) * model.slope[i]
+    mr = np.empty((nr, nr))
+    assert mass_factor(c, lay, mr)
+
+    def run(x, wn):
+        m = x.shape[1]
+        dx, aux = np.full((nx, m), np.nan), np.zeros((L.A_SIZE, m))  # (the stage sets A_COMMAND_RATE)
+        derivatives(x, c, wn, 1.5, lay, p, dx, aux, mr, np.empty((nr, m)),
+                    np.empty((2 * npt + na + ns + DERIVATIVES_EXTRA, m)))
+        return dx, aux
+
+    x = rng.normal(size=(nx, 12)) * scale
+    x[:, ::2] *= 200.0  # half the columns far enough out for the deflection limit
+    wn = rng.normal(size=(max(na, 1), 12)) * 10.0
+    dx, aux = run(x, wn)
+    assert np.all(np.isfinite(dx)) and np.all(np.isfinite(aux))
+    o, blim = int(lay[L.L_OACT]), p[L.P_BLIM]
+    stopped = np.abs(aux[L.A_COMMAND]) > blim  # the command beyond the deflection limit: clamped
+    assert 0 < stopped.sum() < x.shape[1], (aux[L.A_COMMAND], blim)
+    for j in range(x.shape[1]):
+        dx1, aux1 = run(np.ascontiguousarray(x[:, j:j + 1]), np.ascontiguousarray(wn[:, j:j + 1]))
+        assert dx1[:, 0].tobytes() == dx[:, j].tobytes() and aux1[:, 0].tobytes() == aux[:, j].tobytes(), j
