@@ -211,8 +211,18 @@ def actuator_rows(x, beta_c, layout, params, dx, j):
     return bdot
 
 
-DERIVATIVES_EXTRA = 10
-"""Rows of `derivatives`' scratch beyond 2 npt + na + ns (per-column sums and sensor values)."""
+DERIVATIVES_EXTRA = 5
+"""Rows of `derivatives`' scratch beyond 2 npt + na + ns (per-column sums and sensor inputs)."""
+
+
+@njit(**LEAF, inline="always")
+def sensor_rows(x, dx, o, j, w, zeta, u):
+    """A second-order sensor s'' + 2 zeta w s' + w^2 s = w^2 u (w rad/s; states x[o], x[o+1] of
+    column j): its rows of dx; returns its output s."""
+    s = x[o, j]
+    dx[o, j] = x[o + 1, j]
+    dx[o + 1, j] = w * w * (u - s) - 2.0 * zeta * w * x[o + 1, j]
+    return s
 
 
 @njit(**LEAF)
@@ -249,8 +259,7 @@ def derivatives(x, c, wn, w0, layout, params, dx, aux, mr, br, work):
     # per-column scratch rows beyond the tabulated points
     fb = 2 * npt + na
     ex = fb + ns
-    r_spe, r_spd, r_phi_i, r_rate_in, r_acc_in, r_rate, r_acc, r_u, r_beta_c, r_cmd = (
-        ex, ex + 1, ex + 2, ex + 3, ex + 4, ex + 5, ex + 6, ex + 7, ex + 8, ex + 9)
+    r_spe, r_spd, r_phi_i, r_rate_in, r_acc_in = ex, ex + 1, ex + 2, ex + 3, ex + 4
 
     # theta(x_k) at every tabulated point: work[0:npt]; bending part of udot at the aero
     # points: work[npt + k]
@@ -380,22 +389,8 @@ def derivatives(x, c, wn, w0, layout, params, dx, aux, mr, br, work):
     for j in range(mc):
         rate_in = work[r_rate_in, j]
         acc_in = work[r_acc_in, j]
-        if layout[L_GYRO] == 2:
-            wr = params[P_WR]
-            rate = x[og, j]
-            dx[og, j] = x[og + 1, j]
-            dx[og + 1, j] = wr * wr * (rate_in - rate) - 2.0 * params[P_ZR] * wr * x[og + 1, j]
-        else:
-            rate = rate_in
-        if layout[L_ACC] == 2:
-            wa = params[P_WAC]
-            acc = x[oa, j]
-            dx[oa, j] = x[oa + 1, j]
-            dx[oa + 1, j] = wa * wa * (acc_in - acc) - 2.0 * params[P_ZAC] * wa * x[oa + 1, j]
-        else:
-            acc = acc_in
-        work[r_rate, j] = rate
-        work[r_acc, j] = acc
+        rate = sensor_rows(x, dx, og, j, params[P_WR], params[P_ZR], rate_in) if layout[L_GYRO] == 2 else rate_in
+        acc = sensor_rows(x, dx, oa, j, params[P_WAC], params[P_ZAC], acc_in) if layout[L_ACC] == 2 else acc_in
         # control law with lags: p2 bc'' + p1 bc' + bc = a0 phi_i + a1 r + g2 A
         u = c[C_A0] * work[r_phi_i, j] + c[C_A1] * rate + c[C_G2] * acc
         if layout[L_CF] == 0:
