@@ -116,26 +116,27 @@ def cholesky_factor(a, n):
 
 
 @njit(**LEAF, inline="always")
+def _solve_row(a, b, i, k0, k1):
+    """Row i of a triangular solve over every column of b: b[i] -= f_k b[k] for k0 <= k < k1
+    (f_k = a[i, k] below the diagonal, k1 <= i; a[k, i], the transpose, above it), then
+    b[i] *= a[i, i] (the reciprocal diagonal)."""
+    for k in range(k0, k1):
+        f = a[k, i] if k > i else a[i, k]
+        for j in range(b.shape[1]):
+            b[i, j] -= f * b[k, j]
+    aii = a[i, i]
+    for j in range(b.shape[1]):
+        b[i, j] = b[i, j] * aii
+
+
+@njit(**LEAF, inline="always")
 def cholesky_solve(a, b, n):
     """Solve with the factor of `cholesky_factor` in place for every column of b (n x m):
     b <- a^-1 b, each column's operations in the order of one right-hand side."""
-    m = b.shape[1]
     for i in range(n):
-        for k in range(i):
-            aik = a[i, k]
-            for j in range(m):
-                b[i, j] -= aik * b[k, j]
-        aii = a[i, i]
-        for j in range(m):
-            b[i, j] = b[i, j] * aii
+        _solve_row(a, b, i, np.int64(0), i)  # not the literal 0: one compiled helper
     for i in range(n - 1, -1, -1):
-        for k in range(i + 1, n):
-            aki = a[k, i]
-            for j in range(m):
-                b[i, j] -= aki * b[k, j]
-        aii = a[i, i]
-        for j in range(m):
-            b[i, j] = b[i, j] * aii
+        _solve_row(a, b, i, i + 1, n)
 
 
 @njit(**LEAF, inline="always")
