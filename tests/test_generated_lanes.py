@@ -21,6 +21,7 @@ from simcore.integrate import generated, generated_lanes
 from simcore.integrate.common import NON_FINITE, OK
 from simcore.integrate.peaks import EXCEEDED
 from simcore.model.equations import actuator, limit_actuator
+from simcore.model.layout import L_NB
 from simcore.montecarlo import batch, peaks as mc_peaks
 from simcore.montecarlo.batch import base_models, run_batch, signal_maps
 from simcore.montecarlo.dispersion import dispersed_model, draws
@@ -104,6 +105,28 @@ def test_a_stopped_lane_stops_alone(synthetic):
     assert lanes_peaks(study.scenario, runs, bounded)[1] is None  # as case_peaks: the full path reruns it
 
 
+def test_a_lane_that_blows_up_between_outputs_stops_alone(synthetic):
+    """A lane whose first bending mode starts deflected by 0.6e20, under the blow-up bound
+    (1e20): its rate passes the bound within a fraction of the mode's period, mid-run (the
+    lanes kernel checks every step's states, also between outputs), so the lane stops, as its
+    single run does, and the others run on, equal to their single runs."""
+    study, models, maps = synthetic
+    case = "elastic_slosh"
+    smap = replace(maps[case], lim=np.full(maps[case].lim.shape, np.inf))
+    runs = _runs(study, models[case], range(3))
+    assert int(runs[1].layout[L_NB]) >= 1
+    x0 = np.array(runs[1].x0, dtype=float)
+    x0[2] = 0.6e20  # the first bending coordinate (after the drift and the attitude)
+    runs[1] = runs[1].replace(x0=x0)
+    single = [case_peaks(study.scenario, m, smap) for m in runs]
+    assert single[1] is None and single[0] is not None and single[2] is not None
+    found, status = lanes_group(study.scenario, runs, smap)
+    assert status.tolist() == [OK, NON_FINITE, OK]
+    assert found[1] is None
+    for i in (0, 2):
+        _assert_same(found[i], single[i], i)
+
+
 def _pattern():
     """Two states, the actuator's (1) driven by a command that is a copy of z_0; no G entries."""
     return generated.Pattern(nx=2, oact=1, order=1, pen=0, nz=3, nd=4, ne=1, rows=(-2, -1), entries=(), hentries=())
@@ -121,8 +144,8 @@ def test_the_lane_actuator_law_equals_the_actuator_bit_for_bit():
     stage = [line.strip() for line in generated_lanes._stage_loop(_pattern(), {}, 1, "GA", 0)]
     law = [line.split(" = ", 1)[1] for line in stage if line.startswith("k1_1 = ")]
     assert law == ["min(max((min(max(z0_1, -blim), blim) - z1_1) / tau, -rlim), rlim)"]
-    update = [line.strip() for line in generated_lanes._update_loop(_pattern()) if "X[16 + l] = " in line]
-    assert len(update) == 1 and update[0].startswith("X[16 + l] = min(max(X[16 + l] + hh * (")
+    update = [line.strip() for line in generated_lanes._update_loop(_pattern()) if line.strip().startswith("xn1 = ")]
+    assert len(update) == 1 and update[0].startswith("xn1 = min(max(X[16 + l] + hh * (")
     slope = _compiled(law[0], "z0_1, z1_1, tau, blim, rlim")
     stop = _compiled("min(max(beta, -blim), blim)", "beta, blim")
     values = [np.nan, -np.inf, -3.0, -0.5, -0.1, -0.0, 0.0, 1e-300, 0.1, 0.5, 3.0, np.inf]

@@ -157,9 +157,12 @@ def _update_loop(p) -> list[str]:
         k = [f"K[{(s * n + i) * L} + l]" for s in range(4)]
         new = f"X[{i * L} + l] + hh * ({b[0]} * {k[0]} + {b[1]} * {k[1]} + {b[2]} * {k[2]} + {b[3]} * {k[3]})"
         # equations.limit_actuator, order 1: clamp(beta, blim)
-        body.append(f"X[{i * L} + l] = " + (f"min(max({new}, -blim), blim)" if i == o else new))
-    return ["", "", "@njit(**LEAF)", "def update(nl, hh, X, K, blim):",
-            '    """The RK4 combination and the actuator stops (rk4._rk4_substep) of lanes 0..nl-1."""',
+        body.append(f"xn{i} = " + (f"min(max({new}, -blim), blim)" if i == o else new))
+        body.append(f"X[{i * L} + l] = xn{i}")
+    body.append("GOOD[l] = GOOD[l] & " + " & ".join(f"(abs(xn{i}) < BLOWUP)" for i in range(n)))
+    return ["", "", "@njit(**LEAF)", "def update(nl, hh, X, K, blim, GOOD):",
+            '    """The RK4 combination and the actuator stops (rk4._rk4_substep) of lanes 0..nl-1; GOOD[l]',
+            '    cleared if lane l breaks the `common.blown_up` rule (for `lanes_guard`)."""',
             "    for l in range(nl):"] + ["        " + x for x in body]
 
 
@@ -194,24 +197,67 @@ def lane_freeze(l, X, n):
 
 @njit(**LEAF)
 def lanes_guard(nl, n, X, status, GOOD):
-    """The `common.blown_up` rule per lane still OK: NON_FINITE and frozen if it breaks it
-    (GOOD, nl booleans, scratch: the rule over the states, a loop over the lanes per state).
-    Returns the lanes still OK."""
-    for l in range(nl):
-        GOOD[l] = True
+    """The `common.blown_up` rule per lane still OK, over its states now and at every step since
+    the last call (GOOD[l] False: `update` saw lane l break it; set again here): NON_FINITE and
+    frozen if it broke it. Returns the lanes still OK."""
     for i in range(n):
         for l in range(nl):
             GOOD[l] = GOOD[l] & (abs(X[i * LANES + l]) < BLOWUP)
     n_ok = 0
     for l in range(nl):
         if status[l] != OK:
-            continue
-        if GOOD[l]:
+            pass
+        elif GOOD[l]:
             n_ok += 1
         else:
             status[l] = NON_FINITE
             lane_freeze(l, X, n)
+        GOOD[l] = True
     return n_ok
+
+
+@njit(**LEAF)
+def lanes_bounds(nl, status, ib, ig, iw, bps, wt, wv, NB, WLO, WHI, WVA, WVB):
+    """For each running lane: its next breakpoint NB (s; inf past the last), the ends WLO,
+    WHI (s) and values WVA, WVB (m/s) of its wind interval iw. Returns the grid piece that
+    every running lane is on, or -1 if they are on different ones."""
+    g = np.int64(-1)
+    same = True
+    for l in range(nl):
+        if status[l] != OK:
+            continue
+        NB[l] = bps[l, ib[l]] if ib[l] < bps.shape[1] else np.inf
+        j = iw[l]
+        WLO[l], WHI[l], WVA[l], WVB[l] = wt[l, j], wt[l, j + 1], wv[l, j], wv[l, j + 1]
+        same = same and (g < 0 or ig[l] == g)
+        g = ig[l]
+    return g if same else np.int64(-1)
+
+
+@njit(**LEAF)
+def lanes_inside(nl, status, ta, tm, te, tb_eps, NB, WLO, WHI):
+    """True if every running lane takes the step [ta, te] (s; tm its midpoint) whole on its
+    wind interval: no breakpoint before tb + eps (tb_eps, s; then `substep_end` gives the
+    step's end and the same breakpoint index) and ta, tm, te inside a wind interval of
+    nonzero length (then `find_interval` and `wind_interval` return that interval)."""
+    inside = True
+    for l in range(nl):
+        inside = inside & ((status[l] != OK) | ((NB[l] > tb_eps) & (WLO[l] <= ta) & (tm <= WHI[l])
+                                                & (te <= WHI[l]) & (WHI[l] > WLO[l])))
+    return inside
+
+
+@njit(**LEAF)
+def lanes_winds(nl, ta, hh, W, WLO, WHI, WVA, WVB):
+    """Every lane's nose wind (m/s) at ta, ta + hh/2 and ta + hh (s) on its wind interval into
+    W (stages 1, 2-3 and 4): `equations.wind_at`'s arithmetic, so the same bits."""
+    L = LANES
+    t2, t3 = ta + 0.5 * hh, ta + 1.0 * hh
+    for l in range(nl):
+        d, va, vb, lo = WHI[l] - WLO[l], WVA[l], WVB[l], WLO[l]
+        W[l] = va + (ta - lo) * (vb - va) / d if d > 0.0 else vb
+        W[L + l] = va + (t2 - lo) * (vb - va) / d if d > 0.0 else vb
+        W[2 * L + l] = va + (t3 - lo) * (vb - va) / d if d > 0.0 else vb
 
 
 @njit(**LEAF)
@@ -305,7 +351,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     DX, AUX = np.zeros(n * L), np.zeros(A_SIZE * L)
     WO, VO, YC, WR = np.zeros(L), np.ones(L), np.zeros(L), np.zeros(L)
     S, HIT = np.zeros(ref.shape[0] * L), np.zeros(ref.shape[0] * L, dtype=np.bool_)
-    OVER, GOOD = np.zeros(L, dtype=np.bool_), np.zeros(L, dtype=np.bool_)
+    OVER, GOOD = np.zeros(L, dtype=np.bool_), np.ones(L, dtype=np.bool_)
     G3 = np.zeros((3, nk))
     xl, dxl, fail = np.empty(n), np.empty(n), np.empty(n)
     auxl, el = np.empty(A_SIZE), np.empty(eq.shape[3])
@@ -333,24 +379,37 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
             status[l] = EXCEEDED
             lane_freeze(l, X, n)
             n_ok -= 1
+    NB, WLO, WHI = np.zeros(L), np.zeros(L), np.ones(L)
+    WVA, WVB = np.zeros(L), np.zeros(L)
+    gq = lanes_bounds(nl, status, ib, ig, iw, bps, wt, wv, NB, WLO, WHI, WVA, WVB)
     for k in range(n_steps):
         if n_ok == 0:
             break
         ta = t0 + k * h
         tb = t0 + (k + 1) * h
         tm = 0.5 * (ta + tb)
+        hh = tb - ta
+        # the common step, decided without a search: every running lane on grid piece gq for
+        # the whole step, no breakpoint in it, one wind interval (the searches would return
+        # what each lane holds, so the same pieces, intervals and winds)
+        quick = (gq >= 0 and tg[gq] <= tm and tm <= tg[gq + 1] and tg[gq + 1] > tg[gq]
+                 and lanes_inside(nl, status, ta, tm, ta + 1.0 * hh, tb + eps, NB, WLO, WHI))
         fast = True
-        g0 = np.int64(-1)
-        for l in range(nl):  # every running lane takes the step whole, on one grid piece
-            if status[l] != OK:
-                continue
-            te, ib2[l], last = substep_end(ib[l], bps[l], tb, eps)
-            ig2[l] = find_interval(tg, tm, ig[l])
-            iw2[l] = find_interval(wt[l, :nw[l]], tm, iw[l])
-            fast = fast and last and (g0 < 0 or ig2[l] == g0)
-            g0 = ig2[l]
-        if fast:
-            hh = tb - ta
+        g0 = gq
+        if quick:
+            lanes_winds(nl, ta, hh, W, WLO, WHI, WVA, WVB)
+            t4 = np.nan
+        else:
+            g0 = np.int64(-1)
+            for l in range(nl):  # every running lane takes the step whole, on one grid piece
+                if status[l] != OK:
+                    continue
+                te, ib2[l], last = substep_end(ib[l], bps[l], tb, eps)
+                ig2[l] = find_interval(tg, tm, ig[l])
+                iw2[l] = find_interval(wt[l, :nw[l]], tm, iw[l])
+                fast = fast and last and (g0 < 0 or ig2[l] == g0)
+                g0 = ig2[l]
+        if fast and not quick:
             for l in range(nl):
                 if status[l] != OK:
                     continue
@@ -365,17 +424,17 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                 j4[l] = wind_interval(wtl, ta + 1.0 * hh, j)
                 W[2 * L + l] = wind_at(wtl, wvl, j4[l], ta + 1.0 * hh)
             t4 = ta + 1.0 * hh
+        if fast:
             ga, gb, gc = G3[ia], G3[(ia + 1) % 3], G3[(ia + 2) % 3]
             lanes_interp(gcl, g0, ta + 0.5 * hh - tg[g0], ta + 1.0 * hh - tg[g0], gb, gc)
             stage1(nl, hh, X, K, W, ga, tau, blim, rlim)
             stage2(nl, hh, X, K, W, gb, tau, blim, rlim)
             stage3(nl, hh, X, K, W, gb, tau, blim, rlim)
             stage4(nl, hh, X, K, W, gc, tau, blim, rlim)
-            update(nl, hh, X, K, blim)
+            update(nl, hh, X, K, blim, GOOD)
             for l in range(nl):  # stage 4's winds become the next step's stage 1 winds
                 W[l] = W[2 * L + l]
             ia = (ia + 2) % 3
-            n_ok = lanes_guard(nl, n, X, status, GOOD)
             n_fast += 1
         else:  # a lane splits this step at a breakpoint: each lane by the single run's advance
             for l in range(nl):
@@ -390,6 +449,10 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                     status[l] = NON_FINITE
                     lane_freeze(l, X, n)
                     n_ok -= 1
+        if not quick:
+            gq = lanes_bounds(nl, status, ib, ig, iw, bps, wt, wv, NB, WLO, WHI, WVA, WVB)
+        if (k + 1) % out_every == 0 or k == n_steps - 1:  # every step since the last guard, before the outputs
+            n_ok = lanes_guard(nl, n, X, status, GOOD)
         if (k + 1) % out_every == 0 and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], WO, VO, YC, WR,
                                                       tg, gcl, hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
             n_laned += 1
