@@ -451,9 +451,10 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                     n_ok -= 1
         if not quick:
             gq = lanes_bounds(nl, status, ib, ig, iw, bps, wt, wv, NB, WLO, WHI, WVA, WVB)
-        if (k + 1) % out_every == 0 or k == n_steps - 1:  # every step since the last guard, before the outputs
+        out_now = (k + 1) % out_every == 0
+        if out_now or k == n_steps - 1:  # every step since the last guard, before the outputs
             n_ok = lanes_guard(nl, n, X, status, GOOD)
-        if (k + 1) % out_every == 0 and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], WO, VO, YC, WR,
+        if out_now and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], WO, VO, YC, WR,
                                                       tg, gcl, hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
             n_laned += 1
             lanes_observe(tb, nl, status, X, DX, AUX, n, ptr, index, coef, ref, lim, best, val, tim, S, HIT, OVER)
@@ -462,7 +463,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                     status[l] = EXCEEDED
                     lane_freeze(l, X, n)
                     n_ok -= 1
-        elif (k + 1) % out_every == 0:
+        elif out_now:
             for l in range(nl):
                 if status[l] != OK:
                     continue
