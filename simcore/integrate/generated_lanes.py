@@ -546,29 +546,40 @@ def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, ...]:
     eqs = stacked("eqs", (nl, *eq0.shape))
     gcl = stacked("gcl", (gq0.shape[0], 3, gj.size, LANE_STRIDE))
     hcl = stacked("hcl", (hq0.shape[0], 3, hj.size, LANE_STRIDE))
-    gcl[..., nl:] = 0.0
-    hcl[..., nl:] = 0.0
     for l, m in enumerate(models):
         system = m.system
-        gather_entries(system.gq, gj, gr, l, gcs, gcl)
-        gather_entries(system.hq, hj, hr, l, hcs, hcl)
+        gather_entries(system.gq, gj, gr, l, gcs)
+        gather_entries(system.hq, hj, hr, l, hcs)
         eqs[l] = system.eq
+    to_lanes_last(gcs, nl, gcl)
+    to_lanes_last(hcs, nl, hcl)
     pieces = gq0.shape[0]
     return (gcs, hcs, gcl.reshape(pieces, 3, gj.size * LANE_STRIDE), hcl.reshape(pieces, 3, hj.size * LANE_STRIDE),
             eqs)
 
 
 @njit(cache=True, nogil=True)
-def gather_entries(q, js, rs, l, stacked, lanes):
+def gather_entries(q, js, rs, l, stacked):
     """The entries (js[k], rs[k]) of a table q (pieces, 3, nz, rows) into lane l of a compact
-    table stacked lane-major (lanes, pieces, 3, entries) and of one lanes-last (pieces, 3,
-    entries, LANE_STRIDE): stacked[l, p, c, k] = lanes[p, c, k, l] = q[p, c, js[k], rs[k]]."""
+    table stacked lane-major (lanes, pieces, 3, entries): stacked[l, p, c, k] = q[p, c, js[k], rs[k]]."""
     for p in range(q.shape[0]):
         for c in range(q.shape[1]):
             for k in range(js.shape[0]):
-                v = q[p, c, js[k], rs[k]]
-                stacked[l, p, c, k] = v
-                lanes[p, c, k, l] = v
+                stacked[l, p, c, k] = q[p, c, js[k], rs[k]]
+
+
+@njit(cache=True, nogil=True)
+def to_lanes_last(stacked, nl, lanes):
+    """The first nl lanes of a lane-major table stacked (lanes, pieces, 3, entries) lanes-last
+    into lanes (pieces, 3, entries, LANE_STRIDE), the lanes beyond nl zero: one pass that
+    writes `lanes` in order (a lane at a time would touch each of its cache lines 16 times)."""
+    for p in range(lanes.shape[0]):
+        for c in range(lanes.shape[1]):
+            for k in range(lanes.shape[2]):
+                for l in range(nl):
+                    lanes[p, c, k, l] = stacked[l, p, c, k]
+                for l in range(nl, lanes.shape[3]):
+                    lanes[p, c, k, l] = 0.0
 
 
 @njit(cache=True, nogil=True)
