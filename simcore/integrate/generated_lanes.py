@@ -16,13 +16,19 @@ per step: the whole step in one loop, over 700 accesses, stays scalar).
 Each lane computes what its single run computes, in the same order, so the same bits: a
 step in which no lane has a breakpoint inside it (the common case) is taken by the lane
 loops, with every lane on the same grid piece (the shared grid) and its own wind interval
-and wind values (looked up per lane, as `generated.advance` does); a step that some lane
-splits at a breakpoint is taken lane by lane by the single run's `advance`. The outputs
+and wind values; a step that some lane splits at a breakpoint is taken lane by lane by the
+single run's `advance`. The common step is recognised without a search: each lane's next
+breakpoint and the ends and values of its wind interval are kept in lane arrays
+(`lanes_bounds`), `lanes_inside` tells whether every lane takes the step whole on them
+(then `substep_end`, `find_interval` and `wind_interval` return what the lanes hold) and
+`lanes_winds` forms the stage winds with `wind_at`'s arithmetic; any other step goes
+through the searches, lane by lane, as `generated.advance` does them. The outputs
 (every out_every steps) are formed for all lanes by lane loops too (`out_stage`, `out_aux`:
 the lines of the single run's `output`, G interpolated at the output time as it does) when
 every lane is on one grid piece there, and the peaks updated by `lanes_observe` (observe's
 sums, lanes-last); else by each lane's `output` and `observe`. A lane that blows up (the
-`common.blown_up` rule) or leaves a signal limit gets that status and is frozen (state
+`common.blown_up` rule, at any step: `update` clears the lane's flag, `lanes_guard` reads it
+before every output and at the end) or leaves a signal limit gets that status and is frozen (state
 zeroed, no longer observed), as in integrate/lanes.py; the batch reruns its run on the
 single-run path, which words the failure.
 
