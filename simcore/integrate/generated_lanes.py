@@ -49,6 +49,17 @@ LANE_STRIDE = 16
 """Lanes per call at most (the stride of the lanes-last scratch: the runs of a Monte Carlo
 group, montecarlo/batch.py)."""
 
+INLINE_MAX_ENTRIES = 64
+"""Patterns with at most this many G entries get their stage, update and interpolation loops
+inlined into `peaks_lanes` (Numba's inline="always"): for small patterns the calls are much of
+a step (16 lanes, ms a run: rigid, 22 entries, 1.08 -> 0.90; elastic, 56, 1.78 -> 1.64;
+rigid_slosh, 73, 2.23 -> 2.19; elastic_slosh, 131, 4.22 -> 4.39, slower, docs/performance.md)."""
+
+
+def _decorator(p) -> str:
+    """The decorator of pattern p's stage-like loops (INLINE_MAX_ENTRIES)."""
+    return '@njit(**LEAF, inline="always")' if len(p.entries) <= INLINE_MAX_ENTRIES else "@njit(**LEAF)"
+
 
 def supports(p) -> bool:
     """True if pattern p gets the lanes kernel: a first-order actuator, no gust penetration."""
@@ -149,7 +160,7 @@ def _stage_loop(p, idx, st: int, g: str, wind: int) -> list[str]:
     for line in _stage(p, idx, "z{}_" + str(st), st, g):
         body.append(_laned(_select_actuator(line), L))
     body += [f"K[{((st - 1) * n + i) * L} + l] = k{st}_{i}" for i in range(n)]
-    return ["", "", "@njit(**LEAF)", f"def stage{st}(nl, hh, X, K, W, {g}, tau, blim, rlim):",
+    return ["", "", _decorator(p), f"def stage{st}(nl, hh, X, K, W, {g}, tau, blim, rlim):",
             f'    """RK4 stage {st} (common.stage) of lanes 0..nl-1: states X, slopes K, winds W, G {g}."""',
             "    for l in range(nl):"] + ["        " + b for b in body]
 
@@ -166,7 +177,7 @@ def _update_loop(p) -> list[str]:
         body.append(f"xn{i} = " + (f"min(max({new}, -blim), blim)" if i == o else new))
         body.append(f"X[{i * L} + l] = xn{i}")
     body.append("GOOD[l] = GOOD[l] & " + " & ".join(f"(abs(xn{i}) < BLOWUP)" for i in range(n)))
-    return ["", "", "@njit(**LEAF)", "def update(nl, hh, X, K, blim, GOOD):",
+    return ["", "", _decorator(p), "def update(nl, hh, X, K, blim, GOOD):",
             '    """The RK4 combination and the actuator stops (rk4._rk4_substep) of lanes 0..nl-1; GOOD[l]',
             '    cleared if lane l breaks the `common.blown_up` rule (for `lanes_guard`)."""',
             "    for l in range(nl):"] + ["        " + x for x in body]
@@ -266,7 +277,7 @@ def lanes_winds(nl, ta, hh, W, WLO, WHI, WVA, WVB):
         W[2 * L + l] = va + (t3 - lo) * (vb - va) / d if d > 0.0 else vb
 
 
-@njit(**LEAF)
+{interp_decorator}
 def lanes_interp(gcl, ig, s2, s4, gb, gc):
     """G of every lane at s2 and s4 (s) into the piece ig, into gb and gc (lanes-last)."""
     for m in range(gb.shape[0]):
@@ -530,7 +541,8 @@ def lanes_source(p, idx) -> str:
     lines += _update_loop(p)
     lines += _output_loops(p, idx)
     return ("\n".join(lines) + "\n"
-            + _DRIVER.replace("{outputs}", _OUTPUTS.strip()).replace("{stride}", str(LANE_STRIDE)))
+            + _DRIVER.replace("{outputs}", _OUTPUTS.strip()).replace("{stride}", str(LANE_STRIDE))
+            .replace("{interp_decorator}", _decorator(p)))
 
 
 def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, ...]:
