@@ -20,7 +20,7 @@ from simcore.integrate.common import NON_FINITE, OK
 from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.rk4 import rk4_integrate
 from simcore.model.delay import with_command_delay
-from simcore.model.layout import A_SIZE
+from simcore.model.layout import A_SIZE, A_WIND
 from simcore.montecarlo.batch import base_models, run_batch
 from simcore.montecarlo.study import load_study
 
@@ -90,6 +90,26 @@ def test_generated_kernel_with_penetration_second_order_actuator_and_delay(make_
     beta = x[:, p.oact]
     lim = np.deg2rad(0.5)
     assert np.max(np.abs(beta)) == pytest.approx(lim, rel=1e-12)  # the deflection stop is reached and held
+
+
+def test_generated_run_with_wind_jumps_on_and_off_the_step_grid(synthetic):
+    # a step taken whole skips the searches (rk4.whole_step); around a jump, a zero-length wind
+    # interval, a sample on a step end or inside a step and a breakpoint inside a step it must not
+    model = synthetic.compile("elastic_slosh")
+    h = synthetic.integrator.step_s
+    t0 = model.t0
+    jump_off, jump_on = t0 + 37.4 * h, t0 + 120 * h  # a square gust's edges: inside a step, on a step end
+    kink = t0 + 55.7 * h  # a sample inside a step that is not a breakpoint: the stages straddle it
+    wt = np.array([t0, t0 + 10 * h, jump_off, jump_off, kink, t0 + 80 * h, jump_on, jump_on, model.t1])
+    wv = np.array([0.0, 2.0, 3.0, 9.0, 12.0, 8.0, 8.5, -4.0, -3.0])
+    assert np.count_nonzero(np.diff(wt) == 0.0) == 2
+    windy = model.replace(wind_t=wt, wind_v=wv, breakpoints=np.union1d(model.breakpoints, [jump_off, jump_on]))
+    assert np.any(np.abs((windy.kernel_breakpoints - t0) / h % 1.0 - 0.4) < 1e-9)  # a step split in two
+    status, t, x, dx, aux, _ = _assert_same_run(windy, h=h, n_steps=300)
+    assert status[0] == OK
+    i_off = np.searchsorted(t, jump_off)  # the outputs see each side of the jumps
+    assert aux[i_off - 1, A_WIND] == pytest.approx(3.0, abs=0.5) and aux[i_off + 1, A_WIND] > 8.0
+    assert aux[-1, A_WIND] < -3.0
 
 
 def test_generated_blow_up_stops_at_the_same_step_with_the_same_last_state(synthetic):
@@ -195,7 +215,8 @@ def test_a_study_batch_is_the_same_with_either_kernel(tmp_path, monkeypatch):
             np.testing.assert_array_equal(t, b.peaks[case][name][1])
     ran = generated.dispatcher_stats()  # the generated kernels were imported and ran in this process
     assert sum(sum(st.cache_hits.values()) + sum(st.cache_misses.values()) for st in ran) > 0
-    assert any(generated.is_ready(generated.cached_pattern(m), "peaks") for m in base_models(study).values())
+    assert any(generated.is_ready(generated.cached_pattern(m), kernel) for m in base_models(study).values()
+               for kernel in ("peaks", "peaks_lanes"))  # the single runs' kernel or the lanes
 
 
 def test_using_sets_the_kernel_choice_for_a_block_and_restores_it(monkeypatch):

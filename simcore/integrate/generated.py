@@ -35,6 +35,7 @@ import sys
 import tempfile
 import threading
 import warnings
+import weakref
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from pathlib import Path
@@ -156,8 +157,8 @@ from numba import njit
 
 from simcore.integrate.common import BLOWUP, NON_FINITE, OK, station_wind_rate
 from simcore.integrate.peaks import EXCEEDED, observe
-from simcore.integrate.rk4 import rk4_start, substep_end
-from simcore.model.equations import LEAF, actuator, find_interval, limit_actuator, wind_at, wind_interval
+from simcore.integrate.rk4 import rk4_start, step_bounds, substep_end, whole_step
+from simcore.model.equations import LEAF, actuator, find_interval, limit_actuator, wind_at, wind_interval, wind_on
 from simcore.model.layout import A_SIZE, P_BLIM, P_RLIM, P_TAU, P_WACT, P_ZACT
 
 
@@ -284,17 +285,27 @@ def _stage(p: Pattern, idx: dict[tuple[int, int], int], state: str, tag: int, g:
     return lines
 
 
+_STAGE_TIMES = ((1, "ta"), (2, "ta + 0.5 * hh"), (4, "ta + 1.0 * hh"))
+"""The stage times of a step from ta over hh with their own winds (stage 3 shares stage 2's)."""
+
+
 def _substep(p: Pattern, idx: dict[tuple[int, int], int]) -> list[str]:
     """The lines of rk4._rk4_substep from ta over hh on piece ig, wind interval iw; ga and the
     extras `a` hold the system at ta on entry, at ta + hh after."""
     n = p.nx
-    lines = _winds(p, "ta", "a", 1)  # stage 1's winds on this step's wind interval
+    lines = [] if not p.pen else _winds(p, "ta", "a", 1)  # stage 1's winds on this step's wind interval
+    if not p.pen:  # the nose wind only: stage 1's, stages 2 and 3's (one time) and stage 4's, together
+        lines += ["if quick:  # on the wind interval held in locals (rk4.whole_step): wind_at's arithmetic"]
+        lines += [f"    w0_{st} = wind_on({t}, wlo, whi, wva, wvb)" for st, t in _STAGE_TIMES]
+        lines += ["else:"] + ["    " + line for st, t in _STAGE_TIMES for line in _winds(p, t, "a", st)]
+        lines.append("w0_3 = w0_2")
     lines += _extras(p, "ta + 0.5 * hh", "gb", "b", 2)
     lines += _stage(p, idx, "x{}", 1, "ga")
     lines += _extras(p, "ta + 1.0 * hh", "ga", "a", 4)
     for st, (frac, g, ext) in enumerate((("0.5", "gb", "b"), ("0.5", "gb", "b"), ("1.0", "ga", "a")), start=2):
         lines += [f"z{i}_{st} = x{i} + {frac} * hh * k{st - 1}_{i}" for i in range(n)]
-        lines += _winds(p, f"ta + {frac} * hh", ext, st)
+        if p.pen:
+            lines += _winds(p, f"ta + {frac} * hh", ext, st)
         lines += _stage(p, idx, "z{}_" + str(st), st, g)
     b = [repr(float(v)) for v in RK4_B]
     o = p.oact
@@ -371,20 +382,27 @@ def kernel_source(p: Pattern) -> str:
             f"order = np.int64({p.order})  # not a literal: one compiled actuator for every kernel"]
     body += [f"x{i} = x[{i}]" for i in range(n)]
     body += [f"{name} = ea[{k}]" for k, name in enumerate(ext)]
+    bounds = "nb, glo, ghi, wlo, whi, wva, wvb = step_bounds(ib, ig, iw, bps, tg, wt, wv)"
+    body += [bounds] if not p.pen else []
     body += ["for k in range(k0, k1):"]
     body += [f"    fail_x[{i}] = x{i}" for i in range(n)]
-    body += [
-             "    ta = t0 + k * h",
-             "    tb = t0 + (k + 1) * h",
-             "    while True:  # rk4.rk4_step: one sub-step per breakpoint inside the step, then the last",
-             "        te, ib, last = substep_end(ib, bps, tb, eps)",
-             "        tm = 0.5 * (ta + te)",
-             "        ig = find_interval(tg, tm, ig)",
-             "        iw = find_interval(wt, tm, iw)",
+    body += ["    ta = t0 + k * h", "    tb = t0 + (k + 1) * h"]
+    # without gust penetration, a step inside its grid piece and wind interval skips the searches
+    # (rk4.whole_step: they would return the pieces held)
+    body += ["    quick = whole_step(ta, tb, eps, nb, glo, ghi, wlo, whi)" if not p.pen else "    quick = False"]
+    body += ["    while True:  # rk4.rk4_step: one sub-step per breakpoint inside the step, then the last",
+             "        if quick:",
+             "            te, last = tb, True",
+             "        else:",
+             "            te, ib, last = substep_end(ib, bps, tb, eps)",
+             "            tm = 0.5 * (ta + te)",
+             "            ig = find_interval(tg, tm, ig)",
+             "            iw = find_interval(wt, tm, iw)",
              "        hh = te - ta"]
     body += ["        " + line for line in _substep(p, idx)]
-    body += ["        if last:", "            break", "        ta = te",
-             "    if not (" + " and ".join(f"abs(x{i}) < BLOWUP" for i in range(n)) + "):"]
+    body += ["        if last:", "            break", "        ta = te"]
+    body += ["    if not quick:", "        " + bounds] if not p.pen else []
+    body += ["    if not (" + " and ".join(f"abs(x{i}) < BLOWUP" for i in range(n)) + "):"]
     body += ["        return NON_FINITE, k + 1, tb, ib, ig, iw"]
     body += [f"x[{i}] = x{i}" for i in range(n)]
     body += [f"ea[{k}] = {name}" for k, name in enumerate(ext)]
@@ -564,7 +582,7 @@ def choose(model, kernel: str):
     m = mode()
     if m == "generic":
         return None
-    p = cached_pattern(model)
+    p, tables = _pattern_tables(model)
     if m == "auto" and kernel == "integrate" and not is_ready(p, kernel):
         return None
     try:
@@ -574,7 +592,25 @@ def choose(model, kernel: str):
             raise
         unusable(exc)
         return None
-    return mod, compact_tables(model.system, p), p
+    return mod, tables, p
+
+
+_by_system: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _pattern_tables(model) -> tuple[Pattern, tuple[np.ndarray, np.ndarray]]:
+    """(`cached_pattern`, `compact_tables`) of a model, kept while its system tables live (a
+    model simulated again finds them without reading its tables; keyed by the layout too)."""
+    system, key = model.system, model.layout.tobytes()
+    with _lock:
+        held = _by_system.get(system)
+        if held is not None and key in held:
+            return held[key]
+    p = cached_pattern(model)
+    found = (p, compact_tables(system, p))
+    with _lock:
+        _by_system.setdefault(system, {})[key] = found
+    return found
 
 
 _warned: list[str] = []

@@ -98,6 +98,29 @@ def substep_end(ib, bps, tb, eps):
     return tb, ib, True
 
 
+@njit(**LEAF, inline="always")
+def step_bounds(ib, ig, iw, bps, tg, wt, wv):
+    """What decides a whole step without a search (`whole_step`): the next breakpoint bps[ib]
+    (s; inf past the last), the ends of grid piece ig (s), the ends (s) and values (m/s) of
+    wind interval iw."""
+    nb = bps[ib] if ib < bps.shape[0] else np.inf
+    return nb, tg[ig], tg[ig + 1], wt[iw], wt[iw + 1], wv[iw], wv[iw + 1]
+
+
+@njit(**LEAF, inline="always")
+def whole_step(ta, tb, eps, nb, glo, ghi, wlo, whi):
+    """True if the step [ta, tb] (s) is taken whole on the grid piece [glo, ghi] and the wind
+    interval [wlo, whi] it is on (`step_bounds`): no breakpoint before tb + eps (then
+    `substep_end` returns tb and the same index), the midpoint inside a grid piece of nonzero
+    length (then `find_interval` returns that piece), ta and the last stage time inside a
+    wind interval of nonzero length (then `find_interval` and `wind_interval` return that
+    interval for the midpoint and every stage time)."""
+    tm = 0.5 * (ta + tb)
+    te = ta + 1.0 * (tb - ta)
+    return ((nb > tb + eps) & (glo <= tm) & (tm <= ghi) & (ghi > glo) & (wlo <= ta) & (tm <= whi)
+            & (te <= whi) & (whi > wlo))
+
+
 @njit(cache=True, nogil=True)
 def rk4_integrate(tg, gq, hq, eq, rows, wt, wv, bps, layout, params, x0, t0, h, n_steps, out_every,
                   out_t, out_x, out_dx, out_aux, fail_x):

@@ -89,10 +89,17 @@ def wind_interval(wt, t, hint):
 @njit(**LEAF)
 def wind_at(wt, wv, i, t):
     """Normal wind w_n (m/s) at time t on interval i of the wind table (linear)."""
-    d = wt[i + 1] - wt[i]
+    return wind_on(t, wt[i], wt[i + 1], wv[i], wv[i + 1])
+
+
+@njit(**LEAF, inline="always")
+def wind_on(t, lo, hi, va, vb):
+    """Normal wind w_n (m/s) at time t (s) on the wind-table interval [lo, hi] (s) whose ends
+    hold va, vb (m/s): linear, vb on an interval of zero length (a jump)."""
+    d = hi - lo
     if d <= 0.0:
-        return wv[i + 1]
-    return wv[i] + (t - wt[i]) * (wv[i + 1] - wv[i]) / d
+        return vb
+    return va + (t - lo) * (vb - va) / d
 
 
 @njit(**LEAF, inline="always")
