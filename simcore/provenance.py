@@ -6,6 +6,7 @@ that files of different runs left side by side (e.g. by a kill between renames) 
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import subprocess
 import sys
 import uuid
@@ -14,8 +15,11 @@ from pathlib import Path
 from simcore import __version__
 
 
+@functools.lru_cache(maxsize=1)
 def git_commit() -> str:
-    """The commit of the simcore checkout (with '-dirty' if modified), or 'unknown'."""
+    """The commit of the simcore checkout (with '-dirty' if modified), or 'unknown'; asked of
+    git once per process (what this process imported: `git describe --dirty` scans the
+    checkout, several ms a run)."""
     root = Path(__file__).resolve().parent.parent
     try:
         out = subprocess.run(["git", "-C", str(root), "describe", "--always", "--dirty", "--abbrev=40"],
