@@ -244,3 +244,28 @@ def test_an_unwritable_kernel_directory_falls_back_to_the_generic_kernel(synthet
     monkeypatch.setenv(generated.MODE_ENV, "generated")  # asked for explicitly: the error is not hidden
     with pytest.raises(OSError):
         generated.choose(model, "peaks")
+
+
+def test_the_compile_command_makes_simulate_take_the_generated_kernel(tmp_path, monkeypatch, capsys):
+    import json
+
+    from simcore.cli import main
+
+    monkeypatch.setenv(generated.DIR_ENV, str(tmp_path / "kernels"))  # an empty kernel directory
+    monkeypatch.setattr(generated, "_ready", set())
+    monkeypatch.setattr(generated, "_modules", {})
+    monkeypatch.setenv(generated.MODE_ENV, "auto")
+    path = write_case(tmp_path)
+    model = simcore.load(path).compile("rigid")
+    assert generated.choose(model, "integrate") is None  # not compiled: simulate runs the generic kernel
+    assert main(["compile", str(path), "--case", "rigid", "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)["kernels"]
+    assert [(k["case"], k["kernel"], k["compiled"], k["was_ready"]) for k in first] == [("rigid", "integrate", True,
+                                                                                         False)]
+    chosen = generated.choose(model, "integrate")
+    assert chosen is not None and chosen[2].name == first[0]["pattern"]
+    assert main(["compile", str(path), "--case", "rigid", "--json"]) == 0  # once only
+    again = json.loads(capsys.readouterr().out)["kernels"]
+    assert again[0]["was_ready"] and not again[0]["compiled"]
+    assert main(["compile", str(path), "--case", "nonsense"]) == 2
+    assert "nonsense: not a case" in capsys.readouterr().err

@@ -6,7 +6,7 @@ commands are thin layers over the library API (simcore.load, simulate, open_run,
 COMMANDS: dict[str, tuple[str, ...]] = {
     "run": ("run",), "playback": ("view", "export", "compare"), "stability": ("stability",),
     "frequency": ("linearize", "margins"), "montecarlo": ("montecarlo",), "boundary": ("boundary",),
-    "tank": ("tank",), "modes": ("modes",), "validate": ("validate",),
+    "tank": ("tank",), "modes": ("modes",), "validate": ("validate",), "kernels": ("compile",),
 }
 
 
