@@ -165,6 +165,37 @@ def test_study_turbulence_replaces_the_scenarios_and_disperses_sigma(tmp_path):
     assert np.all(t1[(h < 7990) | (h > 12010)] == 0) and np.std(t1[(h > 8100) & (h < 11900)]) > 0.2  # altitude window
 
 
+def test_a_runs_cases_sharing_its_wind_equal_the_cases_dispersed_alone(tmp_path):
+    from simcore.model import layout as L
+
+    study = _study(tmp_path, _synthetic_wind(), runs=4, scenario=_scenario_with_turbulence(),
+                   cases=["rigid", "rigid_slosh", "elastic_slosh"])
+    models = base_models(study)
+    for run in range(4):
+        values = draw(study, run)
+        shared = {}
+        for case, base in models.items():
+            alone, together = dispersed_model(base, study, values), dispersed_model(base, study, values, shared)
+            for field in ("table", "slope", "wind_t", "wind_v", "breakpoints"):
+                np.testing.assert_array_equal(getattr(alone, field), getattr(together, field))
+            # the dispersed table, column by column: factors on their columns, the cg shift on the stations
+            ns, na = int(base.layout[L.L_NS]), int(base.layout[L.L_NA])
+            ref = base.table.copy()
+            for s in range(ns):
+                ref[:, L.slosh_base(s) + 3] *= values["slosh_damping_scale"]
+            for i in range(na):
+                ref[:, L.aero_base(ns, i) + 1] *= values["cn_alpha_scale"]
+                ref[:, L.aero_base(ns, i)] += values["cg_shift_m"]
+            for s in range(ns):
+                ref[:, L.slosh_base(s) + 1] += values["cg_shift_m"]
+            ref[:, [L.C_XE, L.C_XD, L.C_XG, L.C_XR, L.C_XA, L.C_XN]] += values["cg_shift_m"]
+            ref[:, [L.C_F, L.C_F2]] *= values["thrust_scale"]
+            ref[:, [L.C_A0, L.C_A1]] *= values["gain_scale"]
+            np.testing.assert_array_equal(together.table, ref)
+            assert not np.array_equal(together.table, base.table)  # the run is dispersed
+        assert shared["wind"] is not None and len(shared) == 2  # one wind, one set of breakpoints for the cases
+
+
 def test_wind_keys_of_another_mode_and_doubled_turbulence_are_refused(tmp_path):
     with pytest.raises(DescriptionError, match="only used with mode = \"synthetic\""):
         _study(tmp_path / "a", {"mode": "scenario", "peak_speed_m_s": 30.0})

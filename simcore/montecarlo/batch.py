@@ -125,16 +125,16 @@ def run_one(study: Study, models: dict[str, CompiledModel], run_id: int, keep: b
     None for the full path everywhere; `known`: {case: peaks-only result} found already, None
     there sending that case to the full path)."""
     values = draw(study, run_id) if values is None else values
-    out, traces = {}, {}
+    out, traces, shared = {}, {}, {}  # shared: the run's wind, formed once for its cases
     try:
         for case, base in models.items():
             if known is not None and case in known:
                 model, found = None, known[case]
             else:
-                model = dispersed_model(base, study, values)
+                model = dispersed_model(base, study, values, shared)
                 found = None if keep or maps is None else case_peaks(study.scenario, model, maps[case])
             if found is None:
-                model = model or dispersed_model(base, study, values)
+                model = model or dispersed_model(base, study, values, shared)
                 tr, _ = simulate_case(study.scenario, model)
                 found = peaks(tr)
                 if keep:
@@ -150,8 +150,10 @@ def run_group(study: Study, models: dict[str, CompiledModel], run_ids: list[int]
     """`run_one` of each of a group of peaks-only runs (not kept), every case's peaks found for
     the whole group at once by `lanes_peaks` first."""
     known: list[dict] = [{} for _ in run_ids]
+    shared: list[dict] = [{} for _ in run_ids]  # each run's wind, formed once for its cases
     for case, base in models.items():
-        found = lanes_peaks(study.scenario, [dispersed_model(base, study, v) for v in values], maps[case])
+        found = lanes_peaks(study.scenario, [dispersed_model(base, study, v, sh) for v, sh in zip(values, shared)],
+                            maps[case])
         for k, f in zip(known, found):
             k[case] = f
     return [run_one(study, models, r, False, v, maps, k) for r, v, k in zip(run_ids, values, known)]

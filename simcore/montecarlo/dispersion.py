@@ -275,28 +275,77 @@ def _wind_tables(spec, wind: Wind) -> WindTable:
 
 
 def _x_columns(model: CompiledModel) -> list[int]:
-    ns, na = int(model.layout[L.L_NS]), int(model.layout[L.L_NA])
+    return _station_columns(int(model.layout[L.L_NS]), int(model.layout[L.L_NA]))
+
+
+def _station_columns(ns: int, na: int) -> list[int]:
+    """The coefficient columns that are body stations (m) with ns slosh modes and na
+    aerodynamic stations: the cg shift moves each."""
     cols = [L.C_XE, L.C_XD, L.C_XG, L.C_XR, L.C_XA, L.C_XN]
     cols += [L.slosh_base(s) + 1 for s in range(ns)] + [L.aero_base(ns, i) for i in range(na)]
     return cols
 
 
-def dispersed_model(base: CompiledModel, study: Study, values: dict[str, float]) -> CompiledModel:
+SCALED = ("slosh_damping_scale", "cn_alpha_scale", "thrust_scale", "gain_scale")
+"""The dispersed factors of coefficient columns (`_scaled_columns`)."""
+
+
+@lru_cache(maxsize=64)
+def _scaled_columns(ns: int, na: int) -> tuple[np.ndarray, np.ndarray]:
+    """(columns, index into SCALED of each one's factor) for ns slosh modes and na aerodynamic
+    stations: the slosh damping ratios, the normal-force slopes, the thrust and the control
+    gains. Each column once, none a station column (`_x_columns`), so one fancy-indexed
+    product equals scaling them one by one, before or after the cg shift."""
+    cols = [(L.slosh_base(s) + 3, 0) for s in range(ns)] + [(L.aero_base(ns, i) + 1, 1) for i in range(na)]
+    cols += [(L.C_F, 2), (L.C_F2, 2), (L.C_A0, 3), (L.C_A1, 3)]
+    c, k = (np.array(v, dtype=np.int64) for v in zip(*cols))
+    stations = set(_station_columns(ns, na))
+    assert len(set(c.tolist())) == c.size and not stations & set(c.tolist())
+    return c, k
+
+
+def dispersed_table(base: CompiledModel, values: dict[str, float]) -> np.ndarray:
+    """The base model's coefficient table with the run's vehicle dispersions: the scaled
+    columns (`_scaled_columns`) times their factors, every station cg_shift_m (m) further aft
+    (the cg forward by that much)."""
+    ns, na = int(base.layout[L.L_NS]), int(base.layout[L.L_NA])
+    cols, which = _scaled_columns(ns, na)
+    tab = base.table.copy()
+    tab[:, cols] *= np.array([values[k] for k in SCALED])[which]
+    tab[:, _x_columns(base)] += values["cg_shift_m"]
+    return tab
+
+
+def _run_wind_parts(study: Study, values: dict[str, float], shared: dict | None):
+    """(wind table, wind values m/s, turbulence part m/s, whether it has turbulence) of the
+    run's wind, or None for the scenario's own wind; kept in `shared` (one run's cases share
+    it) when given."""
+    if shared is not None and "wind" in shared:
+        return shared["wind"]
+    spec = study.scenario.spec
+    wind = run_wind(study, values)
+    parts = None
+    if wind != spec.wind:
+        w = _wind_tables(spec, wind)
+        wv, turb = w.values, w.turbulence
+        k = values.get("turbulence_sigma_scale", 1.0)
+        if study.turbulence is not None and k != 1.0:  # every turbulence in the table is the study's: linear in sigma
+            wv, turb = w.values + (k - 1.0) * turb, k * turb
+        parts = (w, wv, turb, any(c.kind == "turbulence" for c in wind.components))
+    if shared is not None:
+        shared["wind"] = parts
+    return parts
+
+
+def dispersed_model(base: CompiledModel, study: Study, values: dict[str, float],
+                    shared: dict | None = None) -> CompiledModel:
     """`base` with the run's wind and vehicle dispersions applied (a new model; base unchanged).
 
     Its wind table holds the run's wind; `wind_turbulence` its turbulence part (for the
-    wind_turbulence_m_s trace), times turbulence_sigma_scale for the study's turbulence."""
-    tab = base.table.copy()
-    ns, na = int(base.layout[L.L_NS]), int(base.layout[L.L_NA])
-    for s in range(ns):
-        tab[:, L.slosh_base(s) + 3] *= values["slosh_damping_scale"]
-    for i in range(na):
-        tab[:, L.aero_base(ns, i) + 1] *= values["cn_alpha_scale"]
-    tab[:, _x_columns(base)] += values["cg_shift_m"]  # cg forward by d: every station d further aft of it
-    tab[:, [L.C_F, L.C_F2]] *= values["thrust_scale"]
-    tab[:, [L.C_A0, L.C_A1]] *= values["gain_scale"]
-    spec = study.scenario.spec
-    wind = run_wind(study, values)
+    wind_turbulence_m_s trace), times turbulence_sigma_scale for the study's turbulence.
+    `shared`: a dict kept for one run's cases (the same `values`), which then share the run's
+    wind and its breakpoints instead of forming them per case."""
+    tab = dispersed_table(base, values)
     # the system tables are rebuilt from the dispersed table on the base model's grid when the
     # run is integrated (CompiledModel.system: no refinement search per run); an unchanged
     # table (only the wind dispersed) keeps the base model's tables
@@ -305,13 +354,15 @@ def dispersed_model(base: CompiledModel, study: Study, values: dict[str, float])
         table = {}
     else:
         table = dict(table=tab, slope=interval_slopes(base.t_nodes, tab), grid_t=base.grid)
-    if wind == spec.wind:  # the scenario's own wind, as compiled
+    parts = _run_wind_parts(study, values, shared)
+    if parts is None:  # the scenario's own wind, as compiled
         return base.replace(**table)
-    w = _wind_tables(spec, wind)
-    wv, turb = w.values, w.turbulence
-    k = values.get("turbulence_sigma_scale", 1.0)
-    if study.turbulence is not None and k != 1.0:  # every turbulence in the table is the study's: linear in sigma
-        wv, turb = w.values + (k - 1.0) * turb, k * turb
-    has_turbulence = any(c.kind == "turbulence" for c in wind.components)
-    return base.replace(**table, wind_t=w.times, wind_v=wv, breakpoints=kink_breakpoints(base.t_nodes, spec, w.kinks),
+    w, wv, turb, has_turbulence = parts
+    key = ("breakpoints", base.t_nodes.tobytes())
+    bps = None if shared is None else shared.get(key)
+    if bps is None:
+        bps = kink_breakpoints(base.t_nodes, study.scenario.spec, w.kinks)
+        if shared is not None:
+            shared[key] = bps
+    return base.replace(**table, wind_t=w.times, wind_v=wv, breakpoints=bps,
                         wind_turbulence=(wv, turb) if has_turbulence else None)
