@@ -26,6 +26,7 @@ signals with the time coordinate and the units.
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -99,6 +100,25 @@ def _name(name: str) -> tuple[bytes, h5p.PropLCID]:
         return name.encode(), _LCPL[h5t.CSET_UTF8]
 
 
+@functools.lru_cache(maxsize=64)
+def _file_type(dtype: np.dtype) -> h5t.TypeID:
+    """The HDF5 type a dataset of `dtype` is stored with (h5py's choice), made once per dtype:
+    HDF5 copies it into each dataset, and a file has about 180 of them."""
+    return h5t.py_create(dtype, logical=True)
+
+
+@functools.lru_cache(maxsize=64)
+def _memory_type(dtype: np.dtype) -> h5t.TypeID:
+    """The HDF5 type of a numeric scalar attribute of `dtype`, made once per dtype."""
+    return h5t.py_create(dtype)
+
+
+@functools.lru_cache(maxsize=256)
+def _space(shape: tuple) -> h5s.SpaceID:
+    """A simple dataspace of `shape`, made once per shape (HDF5 copies it on use)."""
+    return h5s.create_simple(shape)
+
+
 def _new_dataset(parent, name: str, data, attrs: dict | None = None) -> h5d.DatasetID:
     """A new numeric dataset `name` in `parent` (group or its id) holding the array `data`,
     with scalar `attrs` (_new_attrs): what `parent.create_dataset(name, data=data)` writes,
@@ -106,8 +126,8 @@ def _new_dataset(parent, name: str, data, attrs: dict | None = None) -> h5d.Data
     the Python cost (h5py's create_dataset checks and builds every option each time)."""
     data = np.ascontiguousarray(data)
     key, lcpl = _name(name)
-    d = h5d.create(parent.id if isinstance(parent, h5py.Group) else parent, key, h5t.py_create(data.dtype, logical=True),
-                   h5s.create_simple(data.shape), dcpl=_DCPL, lcpl=lcpl)
+    d = h5d.create(parent.id if isinstance(parent, h5py.Group) else parent, key, _file_type(data.dtype),
+                   _space(data.shape), dcpl=_DCPL, lcpl=lcpl)
     d.write(h5s.ALL, h5s.ALL, data)
     if attrs:
         _new_attrs(d, attrs)
@@ -126,7 +146,7 @@ def _new_attrs(obj, values: dict) -> None:
             a.write(np.array(v, dtype=_STR), mtype=_VSTR_MEM)
         else:
             v = np.asarray(v)
-            a = h5a.create(oid, key.encode(), h5t.py_create(v.dtype), _SCALAR)
+            a = h5a.create(oid, key.encode(), _memory_type(v.dtype), _SCALAR)
             a.write(v)
         a.close()
 
