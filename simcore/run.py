@@ -27,6 +27,7 @@ from simcore.analysis.loads import Loads, case_loads, load_signals
 from simcore.analysis.peaks import LIMIT_ROWS, LIMITS, limit_times, peak_index
 from simcore.cases import REFERENCE_CASE
 from simcore.description.scenario import check_case_names
+from simcore.integrate import generated
 from simcore.integrate.run import simulate as integrate
 from simcore.integrate.warmup import start_stepper
 from simcore.model.compile import CompiledModel
@@ -118,8 +119,19 @@ def simulate(scenario: Scenario, cases: Iterable[str] | None = None, progress: b
         rejected = f" ({raw.rejected} rejected)" if scenario.integrator.method != "rk4" else ""
         say(f"[{i}/{len(models)}] {model.case:<14s} {model.n_states:3d} states  {raw.steps:7d} steps{rejected}  "
             f"{raw.nfev:8d} f evals  {raw.wall_s * 1e3:8.1f} ms")
+    if _generic_ran(scenario, models):
+        say("the generic RK4 kernel ran: `simcore compile` compiles the generated kernels of these cases once "
+            "(5-16 s each), and later runs take them (the same results in about 0.6x the time)")
     record = RunRecord(scenario.spec, modes, traces, loads, provenance(), dict(metadata or {}))
     return Run(record, kernel_ready_s=ready)
+
+
+def _generic_ran(scenario: Scenario, models: list[CompiledModel]) -> bool:
+    """True if some RK4 case ran the generic kernel because its generated one is not compiled
+    (integrate/generated.py `choose`; not with SIMCORE_KERNELS=generic, which asks for it)."""
+    if scenario.integrator.method != "rk4" or generated.mode() != "auto":
+        return False
+    return any(not generated.is_ready(generated.cached_pattern(m), "integrate") for m in models)
 
 
 def open_run(path: str | Path) -> "Run":

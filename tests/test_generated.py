@@ -256,14 +256,22 @@ def test_the_compile_command_makes_simulate_take_the_generated_kernel(tmp_path, 
     monkeypatch.setattr(generated, "_modules", {})
     monkeypatch.setenv(generated.MODE_ENV, "auto")
     path = write_case(tmp_path)
-    model = simcore.load(path).compile("rigid")
+    scenario = simcore.load(path)
+    model = scenario.compile("rigid")
     assert generated.choose(model, "integrate") is None  # not compiled: simulate runs the generic kernel
+    said: list[str] = []
+    before = simcore.simulate(scenario, ["rigid"], progress=said.append)
+    assert any("`simcore compile`" in line for line in said)  # and says how to take the generated one
     assert main(["compile", str(path), "--case", "rigid", "--json"]) == 0
     first = json.loads(capsys.readouterr().out)["kernels"]
     assert [(k["case"], k["kernel"], k["compiled"], k["was_ready"]) for k in first] == [("rigid", "integrate", True,
                                                                                          False)]
     chosen = generated.choose(model, "integrate")
     assert chosen is not None and chosen[2].name == first[0]["pattern"]
+    said.clear()
+    after = simcore.simulate(scenario, ["rigid"], progress=said.append)
+    assert not any("`simcore compile`" in line for line in said)
+    np.testing.assert_array_equal(before.trace("rigid").raw.x, after.trace("rigid").raw.x)  # the same bits
     assert main(["compile", str(path), "--case", "rigid", "--json"]) == 0  # once only
     again = json.loads(capsys.readouterr().out)["kernels"]
     assert again[0]["was_ready"] and not again[0]["compiled"]
