@@ -293,9 +293,10 @@ def _substep(p: Pattern, idx: dict[tuple[int, int], int]) -> list[str]:
     """The lines of rk4._rk4_substep from ta over hh on piece ig, wind interval iw; ga and the
     extras `a` hold the system at ta on entry, at ta + hh after."""
     n = p.nx
-    lines = [] if not p.pen else _winds(p, "ta", "a", 1)  # stage 1's winds on this step's wind interval
-    if not p.pen:  # the nose wind only: stage 1's, stages 2 and 3's (one time) and stage 4's, together
-        lines += ["if quick:  # on the wind interval held in locals (rk4.whole_step): wind_at's arithmetic"]
+    if p.pen:  # each stage's station winds before it; stage 1's on this step's wind interval
+        lines = _winds(p, "ta", "a", 1)
+    else:  # the nose wind only: stage 1's, stages 2 and 3's (one time) and stage 4's, together
+        lines = ["if quick:  # on the wind interval held in locals (rk4.whole_step): wind_at's arithmetic"]
         lines += [f"    w0_{st} = wind_on({t}, wlo, whi, wva, wvb)" for st, t in _STAGE_TIMES]
         lines += ["else:"] + ["    " + line for st, t in _STAGE_TIMES for line in _winds(p, t, "a", st)]
         lines.append("w0_3 = w0_2")
