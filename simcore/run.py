@@ -128,10 +128,11 @@ def simulate(scenario: Scenario, cases: Iterable[str] | None = None, progress: b
 
 def _generic_ran(scenario: Scenario, models: list[CompiledModel]) -> bool:
     """True if some RK4 case ran the generic kernel because its generated one is not compiled
-    (integrate/generated.py `choose`; not with SIMCORE_KERNELS=generic, which asks for it)."""
+    (`generated.choose`, as the run asked it; not with SIMCORE_KERNELS=generic, which asks for
+    the generic kernel)."""
     if scenario.integrator.method != "rk4" or generated.mode() != "auto":
         return False
-    return any(not generated.is_ready(generated.cached_pattern(m), "integrate") for m in models)
+    return any(generated.choose(m, "integrate") is None for m in models)
 
 
 def open_run(path: str | Path) -> "Run":

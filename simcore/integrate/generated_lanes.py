@@ -236,8 +236,10 @@ def lanes_guard(nl, n, X, status, GOOD):
 @njit(**LEAF)
 def lanes_bounds(nl, status, ib, ig, iw, bps, wt, wv, NB, WLO, WHI, WVA, WVB):
     """For each running lane: its next breakpoint NB (s; inf past the last), the ends WLO,
-    WHI (s) and values WVA, WVB (m/s) of its wind interval iw. Returns the grid piece that
-    every running lane is on, or -1 if they are on different ones."""
+    WHI (s) and values WVA, WVB (m/s) of its wind interval iw (what `rk4.step_bounds` gives
+    a single run, read here from the lane's rows directly: through `step_bounds` and row
+    views the rigid pattern's kernel ran 6-8 % slower). Returns the grid piece that every
+    running lane is on, or -1 if they are on different ones."""
     g = np.int64(-1)
     same = True
     for l in range(nl):
@@ -256,7 +258,10 @@ def lanes_inside(nl, status, ta, tm, te, tb_eps, NB, WLO, WHI):
     """True if every running lane takes the step [ta, te] (s; tm its midpoint) whole on its
     wind interval: no breakpoint before tb + eps (tb_eps, s; then `substep_end` gives the
     step's end and the same breakpoint index) and ta, tm, te inside a wind interval of
-    nonzero length (then `find_interval` and `wind_interval` return that interval)."""
+    nonzero length (then `find_interval` and `wind_interval` return that interval): the wind
+    part of `rk4.whole_step` per lane, the grid piece tested once by the caller (with
+    `whole_step` per lane and `step_bounds` in `lanes_bounds`, the rigid pattern's kernel
+    ran 4-6 % slower)."""
     inside = True
     for l in range(nl):
         inside = inside & ((status[l] != OK) | ((NB[l] > tb_eps) & (WLO[l] <= ta) & (tm <= WHI[l])
