@@ -312,7 +312,7 @@ def dispersed_table(base: CompiledModel, values: dict[str, float]) -> np.ndarray
     cols, which = _scaled_columns(ns, na)
     tab = base.table.copy()
     tab[:, cols] *= np.array([values[k] for k in SCALED])[which]
-    tab[:, _x_columns(base)] += values["cg_shift_m"]
+    tab[:, _station_columns(ns, na)] += values["cg_shift_m"]
     return tab
 
 
