@@ -210,36 +210,49 @@ def quadratic_pieces(t: np.ndarray, nodes: np.ndarray, mids: np.ndarray) -> np.n
     values (n, ...) and the midpoint values (n - 1, ...); the last entry: the end value, zero
     slopes."""
     n = t.size
-    q = np.zeros((n, 3) + nodes.shape[1:])
+    q = np.empty((n, 3) + nodes.shape[1:])
     flat = lambda a, rows: np.ascontiguousarray(a, dtype=float).reshape(rows, 1, -1)  # noqa: E731  (one compiled layout)
-    m = q.reshape(n, 3, 1, -1).shape[-1]
-    _quadratic_fill(np.asarray(t, dtype=float), flat(nodes, n), flat(mids, max(n - 1, 0)), np.arange(m),
-                    q.reshape(n, 3, 1, -1))
+    _quadratic_fill(np.asarray(t, dtype=float), flat(nodes, n), flat(mids, max(n - 1, 0)), q.reshape(n, 3, 1, -1))
     return q
 
 
 @njit(cache=True, nogil=True)
-def _quadratic_fill(t, nodes, mids, cols, q):
-    """q[i, :, j, c] = [v0, (4 vm - 3 v0 - v1)/d, 2 (v0 - 2 vm + v1)/d^2] of entry (j, cols[c])
-    on piece i (d = t[i+1] - t[i]; v0, vm, v1 the values at its start, midpoint and end of
-    nodes (n, a, b) and mids (n - 1, a, b)); the last piece [v, 0, 0]. Other entries of q
-    are left alone (the zero padding)."""
-    n = nodes.shape[0]
+def _quadratic_fill(t, nodes, mids, q):
+    """q[i, :, j, c] = [v0, (4 vm - 3 v0 - v1)/d, 2 (v0 - 2 vm + v1)/d^2] of entry (j, c) on
+    piece i (d = t[i+1] - t[i]; v0, vm, v1 the values at its start, midpoint and end of
+    nodes (n, a, b) and mids (n - 1, a, b)); the last piece [v, 0, 0]; q (n, 3, a, >= b),
+    its entries c >= b zero (the padding). The loops over c are contiguous and free of
+    indirection, so the divisions, most of the time, run as vector instructions."""
+    n, na, nb = nodes.shape
     for i in range(n):
-        for j in range(nodes.shape[1]):
-            for c in range(cols.shape[0]):
-                q[i, 0, j, c] = nodes[i, j, cols[c]]
-    for i in range(n - 1):
-        d = t[i + 1] - t[i]
+        d = t[i + 1] - t[i] if i < n - 1 else 1.0
         d2 = d ** 2
-        for j in range(nodes.shape[1]):
-            for c in range(cols.shape[0]):
-                k = cols[c]
-                v0 = nodes[i, j, k]
-                vm = mids[i, j, k]
-                v1 = nodes[i + 1, j, k]
-                q[i, 1, j, c] = (4.0 * vm - 3.0 * v0 - v1) / d
-                q[i, 2, j, c] = 2.0 * (v0 - 2.0 * vm + v1) / d2
+        for j in range(na):
+            for c in range(nb):
+                q[i, 0, j, c] = nodes[i, j, c]
+            if i < n - 1:
+                for c in range(nb):
+                    v0 = nodes[i, j, c]
+                    vm = mids[i, j, c]
+                    v1 = nodes[i + 1, j, c]
+                    q[i, 1, j, c] = (4.0 * vm - 3.0 * v0 - v1) / d
+                    q[i, 2, j, c] = 2.0 * (v0 - 2.0 * vm + v1) / d2
+            else:
+                for c in range(nb):
+                    q[i, 1, j, c] = 0.0
+                    q[i, 2, j, c] = 0.0
+            for k in range(3):
+                for c in range(nb, q.shape[3]):
+                    q[i, k, j, c] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def _take_rows(v, rows, out):
+    """out[i, j, k] = v[i, j, rows[k]] (v, out: samples x nz x rows)."""
+    for i in range(v.shape[0]):
+        for j in range(v.shape[1]):
+            for k in range(rows.shape[0]):
+                out[i, j, k] = v[i, j, rows[k]]
 
 
 def linear_pieces(t: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -257,33 +270,32 @@ def row_sources(*values: np.ndarray) -> np.ndarray:
     unit vector e_j at every sample, such as d(rate gyro)/dt = rate gyro rate), which the
     product skips."""
     src = np.empty(values[0].shape[-1], dtype=np.int64)
-    seen = np.empty((values[0].shape[1], 2), dtype=np.bool_)
+    seen = np.zeros((2,) + values[0].shape[1:], dtype=np.bool_)
     _row_sources(tuple(np.ascontiguousarray(v, dtype=float) for v in values), seen, src)  # one compiled layout
     return src
 
 
 @njit(cache=True, nogil=True)
 def _row_sources(values, seen, src):
-    """`row_sources` into src; seen (nz x 2) is scratch: column j nonzero somewhere, and
-    somewhere not 1."""
+    """`row_sources` into src; seen (2 x nz x ng, False on entry) is scratch: entry (j, r)
+    nonzero at some sample, and not 1 at some sample (one pass over the samples, the rows
+    innermost: contiguous)."""
+    for v in values:
+        for i in range(v.shape[0]):
+            for j in range(v.shape[1]):
+                for r in range(v.shape[2]):
+                    x = v[i, j, r]
+                    seen[0, j, r] |= x != 0.0
+                    seen[1, j, r] |= x != 1.0
     k = 0
     for r in range(src.shape[0]):
-        seen[:, :] = False
-        for v in values:
-            for i in range(v.shape[0]):
-                for j in range(v.shape[1]):
-                    x = v[i, j, r]
-                    if x != 0.0:
-                        seen[j, 0] = True
-                    if x != 1.0:
-                        seen[j, 1] = True
         nonzero = 0
         only = -1
-        for j in range(seen.shape[0]):
-            if seen[j, 0]:
+        for j in range(seen.shape[1]):
+            if seen[0, j, r]:
                 nonzero += 1
                 only = j
-        if nonzero == 1 and not seen[only, 1]:
+        if nonzero == 1 and not seen[1, only, r]:
             src[r] = -1 - only
         else:
             src[r] = k
@@ -324,8 +336,11 @@ def _tables(t, g_nodes, g_mids, h_nodes, h_mids, e_nodes, layout, singular_at) -
     rows = np.concatenate([-1 - np.arange(nq, 2 * nq), rows])  # dx[i] = x[nq + i] for the positions
     n, nz = t.size, g_nodes.shape[1]
     pad = -dense.size % LANES  # zero rows: the product's inner loop is whole vectors
-    gq = np.zeros((n, 3, nz, dense.size + pad))
-    _quadratic_fill(t, g_nodes, g_mids, dense, gq)
+    gq = np.empty((n, 3, nz, dense.size + pad))
+    gn, gm = np.empty((n, nz, dense.size)), np.empty((g_mids.shape[0], nz, dense.size))
+    _take_rows(g_nodes, dense, gn)
+    _take_rows(g_mids, dense, gm)
+    _quadratic_fill(t, gn, gm, gq)
     return SystemTables(t, gq, quadratic_pieces(t, h_nodes, h_mids), linear_pieces(t, e_nodes), rows,
                         float(singular_at))
 
