@@ -404,6 +404,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     NB, WLO, WHI = np.zeros(L), np.zeros(L), np.ones(L)
     WVA, WVB = np.zeros(L), np.zeros(L)
     gq = lanes_bounds(nl, status, ib, ig, iw, bps, wt, wv, NB, WLO, WHI, WVA, WVB)
+    g4, t4g = np.int64(-1), np.nan  # G3[ia] holds every lane's G at t4g on piece g4 (-1: not known)
     for k in range(n_steps):
         if n_ok == 0:
             break
@@ -457,8 +458,10 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
             for l in range(nl):  # stage 4's winds become the next step's stage 1 winds
                 W[l] = W[2 * L + l]
             ia = (ia + 2) % 3
+            g4, t4g = g0, ta + 1.0 * hh
             n_fast += 1
         else:  # a lane splits this step at a breakpoint: each lane by the single run's advance
+            g4 = np.int64(-1)
             for l in range(nl):
                 if status[l] != OK:
                     continue
@@ -476,8 +479,8 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
         out_now = (k + 1) % out_every == 0
         if out_now or k == n_steps - 1:  # every step since the last guard, before the outputs
             n_ok = lanes_guard(nl, n, X, status, GOOD)
-        if out_now and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], WO, VO, YC, WR,
-                                                      tg, gcl, hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
+        if out_now and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], g4, t4g, WO, VO, YC, WR, tg, gcl,
+                                     hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
             n_laned += 1
             lanes_observe(tb, nl, status, X, DX, AUX, n, ptr, index, coef, ref, lim, best, val, tim, S, HIT, OVER)
             for l in range(nl):
@@ -503,11 +506,14 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
 
 _OUTPUTS = """
 @njit(**LEAF)
-def lanes_outputs(t, nl, status, ig, iw, X, DX, AUX, GA, WO, VO, YC, WR, tg, gcl, hcl, eq, wt, wv, nw, layout, tau,
-                  blim, rlim):
+def lanes_outputs(t, nl, status, ig, iw, X, DX, AUX, GA, g4, t4, WO, VO, YC, WR, tg, gcl, hcl, eq, wt, wv, nw, layout,
+                  tau, blim, rlim):
     \"\"\"`output` at t (s) of the running lanes together (`out_stage`, `out_aux`) when every one is
     on one grid piece there: slopes into DX, outputs into AUX (lanes-last), GA left holding G at
-    t as each single run's ga. False, nothing done, when they are not (then lane by lane).\"\"\"
+    t as each single run's ga. GA holds every lane's G at t4 (s) on piece g4 already (the last
+    step's stage 4): when t4 is t and g4 the piece, `lanes_interp1` would compute the same
+    numbers from the same arguments (the same bits), so it is skipped. False, nothing done,
+    when the lanes are not on one piece (then lane by lane).\"\"\"
     jg = np.int64(-1)
     for l in range(nl):
         if status[l] != OK:
@@ -528,7 +534,8 @@ def lanes_outputs(t, nl, status, ig, iw, X, DX, AUX, GA, WO, VO, YC, WR, tg, gcl
         VO[l] = eq[l, jg, 0, 0] + s_o * eq[l, jg, 1, 0]
         # the nose wind's slope (no gust penetration: station_wind_rate reads neither e nor the slopes)
         WR[l] = station_wind_rate(t, 0, jw, wtl, wv[l, :nw[l]], layout, VO, 0.0, 0.0)
-    lanes_interp1(gcl, jg, s_o, GA)
+    if not (jg == g4 and t == t4):
+        lanes_interp1(gcl, jg, s_o, GA)
     out_stage(nl, X, DX, GA, WO, YC, tau, blim, rlim)
     out_aux(nl, s_o, jg, X, DX, AUX, GA, gcl, hcl, WO, VO, YC, WR)
     return True
