@@ -22,6 +22,7 @@ from simcore.integrate.common import NON_FINITE, OK
 from simcore.integrate.peaks import EXCEEDED
 from simcore.model.equations import actuator, limit_actuator
 from simcore.model.layout import L_NB
+from simcore.model.system import system_samples
 from simcore.montecarlo import batch, peaks as mc_peaks
 from simcore.montecarlo.batch import base_models, run_batch, signal_maps
 from simcore.montecarlo.dispersion import dispersed_model, draws
@@ -125,6 +126,33 @@ def test_a_lane_that_blows_up_between_outputs_stops_alone(synthetic):
     assert found[1] is None
     for i in (0, 2):
         _assert_same(found[i], single[i], i)
+
+
+def test_lane_tables_from_the_samples_equal_those_of_the_system_tables(synthetic):
+    """A dispersed run's compact lane tables formed from its exact samples (without its full
+    system tables) equal those gathered from its system tables bit for bit; a pattern that
+    lacks one of the run's entries, or has other rows, does not cover the samples (nor the
+    tables); the lanes then run from the samples and give the same peaks."""
+    study, models, maps = synthetic
+    for case in ("rigid_slosh", "elastic_slosh"):
+        base = models[case]
+        p = generated.cached_pattern(base)
+        runs = _runs(study, base, range(4))
+        samples = [system_samples(m.t_nodes, m.table, m.slope, m.layout, m.params, m.grid_t) for m in runs]
+        assert all(generated.covers_samples(p, m, s) for m, s in zip(runs, samples))
+        from_samples = generated_lanes.lane_tables(runs, p, samples=samples)
+        assert not any("system" in m.__dict__ for m in runs)  # the full tables were not formed
+        from_tables = generated_lanes.lane_tables(runs, p)
+        for a, b in zip(from_samples, from_tables):
+            assert a.shape == b.shape and a.tobytes() == b.tobytes(), case
+        for other in (replace(p, entries=p.entries[1:]), replace(p, hentries=p.hentries[:-1]),
+                      replace(p, rows=p.rows[:-1] + (-1,))):
+            assert not generated.covers_samples(other, runs[0], samples[0]) and not generated.covers(other, runs[0])
+    fresh = _runs(study, base, range(4))
+    found = lanes_peaks(study.scenario, fresh, maps[case], p)
+    assert not any("system" in m.__dict__ for m in fresh)  # the lanes ran from the samples
+    for f, want in zip(found, lanes_peaks(study.scenario, runs, maps[case])):
+        _assert_same(f, want, case)
 
 
 def _pattern():

@@ -128,6 +128,42 @@ def covers(pattern: Pattern, model) -> bool:
                 or nonzero_outside(hq, _outside(pattern.hentries, hq.shape[2:])))
 
 
+@lru_cache(maxsize=64)
+def _sample_outside(pattern: Pattern, ng: int) -> np.ndarray:
+    """(nz, ng) bool: True where a sample of G transposed (system.SystemSamples) must be zero
+    for `pattern` to cover it: off the pattern's entries (entry (j, r) is sample row dense[r])
+    and off its copy rows (those the equal rows of `covers_samples` decide)."""
+    src = np.array(pattern.rows[len(pattern.rows) - ng:], dtype=np.int64)
+    dense = np.flatnonzero(src >= 0)
+    mask = np.ones((pattern.nz, ng), dtype=bool)
+    js, rs = entry_index(pattern.entries)
+    mask[js, dense[rs]] = False
+    mask[:, src < 0] = False
+    return mask
+
+
+def covers_samples(pattern: Pattern, model, samples) -> bool:
+    """`covers(pattern, model)` for a model whose system tables would come from `samples`
+    (system.SystemSamples of its table: `system_tables(samples)` is its system), decided on
+    the samples without forming the tables: the same layout and rows, and every sample of G
+    and H zero off the pattern's entries (zero samples give zero pieces). A sample whose
+    pieces all round to zero would be refused here and accepted by `covers`: that run then
+    takes the single-run path, with the same result."""
+    from simcore.model.system import LANES
+
+    lay = model.layout
+    s = samples
+    nd = s.dense.size
+    if ((int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), s.g_nodes.shape[1], nd + (-nd % LANES),
+         s.e_nodes.shape[1]) != (pattern.nx, pattern.oact, pattern.order, pattern.pen, pattern.nz, pattern.nd, pattern.ne)
+            or not np.array_equal(s.rows, pattern.rows)):
+        return False
+    g_out = _sample_outside(pattern, s.g_nodes.shape[2])
+    h_out = _outside(pattern.hentries, s.h_nodes.shape[1:])
+    return not any(nonzero_outside(v[:, None], out) for v, out in ((s.g_nodes, g_out), (s.g_mids, g_out),
+                                                                    (s.h_nodes, h_out), (s.h_mids, h_out)))
+
+
 def entry_index(pairs) -> tuple[np.ndarray, np.ndarray]:
     """(columns j, rows r) of a pattern's entries, as index arrays."""
     if not pairs:

@@ -557,33 +557,43 @@ def lanes_source(p, idx) -> str:
             .replace("{interp_decorator}", _decorator(p)))
 
 
-def lane_tables(models, p, stacked=None) -> tuple[np.ndarray, ...]:
+def lane_tables(models, p, stacked=None, samples=None) -> tuple[np.ndarray, ...]:
     """(gcs, hcs, gcl, hcl, eqs) of `peaks_lanes` for the lanes' compiled models (one pattern
     p): each lane's compact tables stacked lane-major, G's and H's lanes-last (pieces, 3,
     entries * LANE_STRIDE; lanes beyond len(models) zero) and the lanes' extras tables
-    stacked. stacked(name, shape) -> an array to fill, a different one for each name (default
-    np.empty; montecarlo/peaks.py passes buffers it keeps per thread: a fresh array of some
-    MB costs more in page faults than the copy)."""
+    stacked. samples: per lane, None (the tables gathered from the model's system tables) or
+    the system.SystemSamples of its system (the compact tables formed from them directly,
+    `system.quadratic_entries`: the same bits, without the full tables; the pattern must
+    cover them, `generated.covers_samples`). stacked(name, shape) -> an array to fill, a
+    different one for each name (default np.empty; montecarlo/peaks.py passes buffers it
+    keeps per thread: a fresh array of some MB costs more in page faults than the copy)."""
     from simcore.integrate.generated import entry_index
+    from simcore.model.system import linear_pieces, quadratic_entries
 
     stacked = stacked or (lambda name, shape: np.empty(shape))
     nl = len(models)
-    gq0, hq0, eq0 = models[0].system.gq, models[0].system.hq, models[0].system.eq
-    gj, gr = entry_index(p.entries)
-    hj, hr = entry_index(p.hentries)
-    gcs = stacked("gcs", (nl, gq0.shape[0], 3, gj.size))
-    hcs = stacked("hcs", (nl, hq0.shape[0], 3, hj.size))
-    eqs = stacked("eqs", (nl, *eq0.shape))
-    gcl = stacked("gcl", (gq0.shape[0], 3, gj.size, LANE_STRIDE))
-    hcl = stacked("hcl", (hq0.shape[0], 3, hj.size, LANE_STRIDE))
-    for l, m in enumerate(models):
-        system = m.system
-        gather_entries(system.gq, gj, gr, l, gcs)
-        gather_entries(system.hq, hj, hr, l, hcs)
-        eqs[l] = system.eq
+    samples = samples or [None] * nl
+    s0 = samples[0]
+    t, ne = (s0.t, s0.e_nodes.shape[1]) if s0 is not None else (models[0].system.t, models[0].system.eq.shape[2])
+    pieces = t.size
+    gj, gr, hj, hr = (np.ascontiguousarray(a) for a in (*entry_index(p.entries), *entry_index(p.hentries)))
+    gcs = stacked("gcs", (nl, pieces, 3, gj.size))
+    hcs = stacked("hcs", (nl, pieces, 3, hj.size))
+    eqs = stacked("eqs", (nl, pieces, 2, ne))
+    gcl = stacked("gcl", (pieces, 3, gj.size, LANE_STRIDE))
+    hcl = stacked("hcl", (pieces, 3, hj.size, LANE_STRIDE))
+    for l, (m, s) in enumerate(zip(models, samples)):
+        if s is None:
+            system = m.system
+            gather_entries(system.gq, gj, gr, l, gcs)
+            gather_entries(system.hq, hj, hr, l, hcs)
+            eqs[l] = system.eq
+        else:
+            quadratic_entries(s.t, s.g_nodes, s.g_mids, gj, s.dense[gr], l, gcs)
+            quadratic_entries(s.t, s.h_nodes, s.h_mids, hj, hr, l, hcs)
+            eqs[l] = linear_pieces(s.t, s.e_nodes)
     to_lanes_last(gcs, nl, gcl)
     to_lanes_last(hcs, nl, hcl)
-    pieces = gq0.shape[0]
     return (gcs, hcs, gcl.reshape(pieces, 3, gj.size * LANE_STRIDE), hcl.reshape(pieces, 3, hj.size * LANE_STRIDE),
             eqs)
 

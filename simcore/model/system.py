@@ -212,31 +212,46 @@ def quadratic_pieces(t: np.ndarray, nodes: np.ndarray, mids: np.ndarray) -> np.n
     n = t.size
     q = np.empty((n, 3) + nodes.shape[1:])
     flat = lambda a, rows: np.ascontiguousarray(a, dtype=float).reshape(rows, 1, -1)  # noqa: E731  (one compiled layout)
-    _quadratic_fill(np.asarray(t, dtype=float), flat(nodes, n), flat(mids, max(n - 1, 0)), q.reshape(n, 3, 1, -1))
+    nodes = flat(nodes, n)
+    _quadratic_fill(np.asarray(t, dtype=float), nodes, flat(mids, max(n - 1, 0)), np.arange(nodes.shape[2]),
+                    q.reshape(n, 3, 1, -1))
     return q
 
 
+@njit(cache=True, nogil=True, inline="always")
+def quadratic_terms(v0, vm, v1, d, d2):
+    """(v', v''/2) of the quadratic through v0, vm, v1 at the start, midpoint and end of a
+    piece of length d (s; d2 = d ** 2)."""
+    return (4.0 * vm - 3.0 * v0 - v1) / d, 2.0 * (v0 - 2.0 * vm + v1) / d2
+
+
 @njit(cache=True, nogil=True)
-def _quadratic_fill(t, nodes, mids, q):
-    """q[i, :, j, c] = [v0, (4 vm - 3 v0 - v1)/d, 2 (v0 - 2 vm + v1)/d^2] of entry (j, c) on
-    piece i (d = t[i+1] - t[i]; v0, vm, v1 the values at its start, midpoint and end of
-    nodes (n, a, b) and mids (n - 1, a, b)); the last piece [v, 0, 0]; q (n, 3, a, >= b),
-    its entries c >= b zero (the padding). The loops over c are contiguous and free of
-    indirection, so the divisions, most of the time, run as vector instructions."""
-    n, na, nb = nodes.shape
+def _quadratic_fill(t, nodes, mids, cols, q):
+    """q[i, :, j, c] = [v0, v', v''/2] (`quadratic_terms`) of entry (j, cols[c]) on piece i
+    (d = t[i+1] - t[i]; v0, vm, v1 its values at the piece's start, midpoint and end in nodes
+    (n, a, b) and mids (n - 1, a, b)); the last piece [v, 0, 0]; q (n, 3, a, >= cols.size),
+    its entries c >= cols.size zero (the padding). The columns are gathered first, so that
+    the loops over c are contiguous and free of indirection: the divisions, most of the
+    time, then run as vector instructions."""
+    n, na = nodes.shape[0], nodes.shape[1]
+    nb = cols.shape[0]
+    v = np.empty((n, na, nb))
+    vm = np.empty((max(n - 1, 0), na, nb))
+    for i in range(n):
+        for j in range(na):
+            for c in range(nb):
+                v[i, j, c] = nodes[i, j, cols[c]]
+                if i < n - 1:
+                    vm[i, j, c] = mids[i, j, cols[c]]
     for i in range(n):
         d = t[i + 1] - t[i] if i < n - 1 else 1.0
         d2 = d ** 2
         for j in range(na):
             for c in range(nb):
-                q[i, 0, j, c] = nodes[i, j, c]
+                q[i, 0, j, c] = v[i, j, c]
             if i < n - 1:
                 for c in range(nb):
-                    v0 = nodes[i, j, c]
-                    vm = mids[i, j, c]
-                    v1 = nodes[i + 1, j, c]
-                    q[i, 1, j, c] = (4.0 * vm - 3.0 * v0 - v1) / d
-                    q[i, 2, j, c] = 2.0 * (v0 - 2.0 * vm + v1) / d2
+                    q[i, 1, j, c], q[i, 2, j, c] = quadratic_terms(v[i, j, c], vm[i, j, c], v[i + 1, j, c], d, d2)
             else:
                 for c in range(nb):
                     q[i, 1, j, c] = 0.0
@@ -247,12 +262,25 @@ def _quadratic_fill(t, nodes, mids, q):
 
 
 @njit(cache=True, nogil=True)
-def _take_rows(v, rows, out):
-    """out[i, j, k] = v[i, j, rows[k]] (v, out: samples x nz x rows)."""
-    for i in range(v.shape[0]):
-        for j in range(v.shape[1]):
-            for k in range(rows.shape[0]):
-                out[i, j, k] = v[i, j, rows[k]]
+def quadratic_entries(t, nodes, mids, js, cols, l, out):
+    """out[l, i, :, k] = [v0, v', v''/2] of entry (js[k], cols[k]) of nodes (n, a, b) and
+    mids (n - 1, a, b) on piece i, as `_quadratic_fill` forms it (the same bits): a compact
+    table (lanes, pieces, 3, entries) filled from the samples, without the full one."""
+    n = nodes.shape[0]
+    for i in range(n):
+        if i < n - 1:
+            d = t[i + 1] - t[i]
+            d2 = d ** 2
+            for k in range(js.shape[0]):
+                j, c = js[k], cols[k]
+                out[l, i, 0, k] = nodes[i, j, c]
+                out[l, i, 1, k], out[l, i, 2, k] = quadratic_terms(nodes[i, j, c], mids[i, j, c], nodes[i + 1, j, c],
+                                                                    d, d2)
+        else:
+            for k in range(js.shape[0]):
+                out[l, i, 0, k] = nodes[i, js[k], cols[k]]
+                out[l, i, 1, k] = 0.0
+                out[l, i, 2, k] = 0.0
 
 
 def linear_pieces(t: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -327,22 +355,51 @@ class SystemTables:
         return (self.t, self.gq.reshape(n, 3, -1), self.hq.reshape(n, 3, -1), self.eq, self.rows)
 
 
-def _tables(t, g_nodes, g_mids, h_nodes, h_mids, e_nodes, layout, singular_at) -> SystemTables:
+@dataclass(frozen=True, eq=False)
+class SystemSamples:
+    """The exact system at the nodes of a grid and at the midpoints between them, what its
+    tables are formed from (`system_tables`): t (s, n nodes); g_nodes (n, nz, ng) and g_mids
+    (n - 1, nz, ng), G transposed; h_nodes, h_mids (nz x A_SIZE), H transposed; e_nodes
+    (n, 1 + na), the extras; rows (`SystemTables.rows`); singular_at (s, `SystemTables`)."""
+
+    t: np.ndarray
+    g_nodes: np.ndarray
+    g_mids: np.ndarray
+    h_nodes: np.ndarray
+    h_mids: np.ndarray
+    e_nodes: np.ndarray
+    rows: np.ndarray
+    singular_at: float = np.nan
+
+    @property
+    def dense(self) -> np.ndarray:
+        """The rows of G formed by the product (entry k of the dense product: row dense[k])."""
+        return np.flatnonzero(self.rows[self.rows.size - self.g_nodes.shape[2]:] >= 0)
+
+
+def _samples(t, g_nodes, g_mids, h_nodes, h_mids, e_nodes, layout, singular_at) -> SystemSamples:
     # contiguous: a strided view would compile the Numba helpers a second time, for that layout
     g_nodes, g_mids = np.ascontiguousarray(g_nodes), np.ascontiguousarray(g_mids)
+    h_nodes, h_mids = np.ascontiguousarray(h_nodes), np.ascontiguousarray(h_mids)
     nq = 2 + int(layout[L_NB]) + int(layout[L_NS])
-    rows = row_sources(g_nodes, g_mids)
-    dense = np.flatnonzero(rows >= 0)
-    rows = np.concatenate([-1 - np.arange(nq, 2 * nq), rows])  # dx[i] = x[nq + i] for the positions
-    n, nz = t.size, g_nodes.shape[1]
+    rows = np.concatenate([-1 - np.arange(nq, 2 * nq), row_sources(g_nodes, g_mids)])  # the positions: dx[i] = x[nq + i]
+    return SystemSamples(t, g_nodes, g_mids, h_nodes, h_mids, np.ascontiguousarray(e_nodes), rows, float(singular_at))
+
+
+def system_tables(s: SystemSamples) -> SystemTables:
+    """The tables of the module docstring from the exact samples: G's dense rows and H as
+    quadratic pieces, the extras as linear ones."""
+    dense = s.dense
+    n, nz = s.t.size, s.g_nodes.shape[1]
     pad = -dense.size % LANES  # zero rows: the product's inner loop is whole vectors
     gq = np.empty((n, 3, nz, dense.size + pad))
-    gn, gm = np.empty((n, nz, dense.size)), np.empty((g_mids.shape[0], nz, dense.size))
-    _take_rows(g_nodes, dense, gn)
-    _take_rows(g_mids, dense, gm)
-    _quadratic_fill(t, gn, gm, gq)
-    return SystemTables(t, gq, quadratic_pieces(t, h_nodes, h_mids), linear_pieces(t, e_nodes), rows,
-                        float(singular_at))
+    _quadratic_fill(s.t, s.g_nodes, s.g_mids, dense, gq)
+    return SystemTables(s.t, gq, quadratic_pieces(s.t, s.h_nodes, s.h_mids), linear_pieces(s.t, s.e_nodes), s.rows,
+                        s.singular_at)
+
+
+def _tables(t, g_nodes, g_mids, h_nodes, h_mids, e_nodes, layout, singular_at) -> SystemTables:
+    return system_tables(_samples(t, g_nodes, g_mids, h_nodes, h_mids, e_nodes, layout, singular_at))
 
 
 def _kernel_inputs(t_nodes, table, slope, layout, params):
@@ -370,12 +427,18 @@ def refined_system(t_nodes, table, slope, layout, params, tol: float = GRID_TOL,
 def build_system(t_nodes, table, slope, layout, params, grid: np.ndarray) -> SystemTables:
     """The system tables of a coefficient table on the grid `grid` (s, increasing, inside the
     table's nodes): exact at the grid nodes and the midpoints between them."""
+    return system_tables(system_samples(t_nodes, table, slope, layout, params, grid))
+
+
+def system_samples(t_nodes, table, slope, layout, params, grid: np.ndarray) -> SystemSamples:
+    """The exact system of a coefficient table at the nodes of `grid` (s, increasing, inside
+    the table's nodes) and the midpoints between them (`build_system`'s samples)."""
     tn, tab, sl, lay, par = _kernel_inputs(t_nodes, table, slope, layout, params)
     t = np.ascontiguousarray(grid, dtype=float)
     n = t.size
     both = np.concatenate([t, 0.5 * (t[:-1] + t[1:])])  # the nodes, then the midpoints: contiguous halves
     g, h, e, bad = system_nodes(both, tn, tab, sl, lay, par)
-    return _tables(t, g[:n], g[n:], h[:n], h[n:], e[:n], lay, both[bad] if bad >= 0 else np.nan)
+    return _samples(t, g[:n], g[n:], h[:n], h[n:], e[:n], lay, both[bad] if bad >= 0 else np.nan)
 
 
 def frozen_system(t_nodes, table, slope, layout, params, t: float) -> SystemTables:

@@ -152,8 +152,9 @@ def run_group(study: Study, models: dict[str, CompiledModel], run_ids: list[int]
     known: list[dict] = [{} for _ in run_ids]
     shared: list[dict] = [{} for _ in run_ids]  # each run's wind, formed once for its cases
     for case, base in models.items():
+        pattern = None if generated.mode() == "generic" else generated.cached_pattern(base)  # the case's
         found = lanes_peaks(study.scenario, [dispersed_model(base, study, v, sh) for v, sh in zip(values, shared)],
-                            maps[case])
+                            maps[case], pattern)
         for k, f in zip(known, found):
             k[case] = f
     return [run_one(study, models, r, False, v, maps, k) for r, v, k in zip(run_ids, values, known)]

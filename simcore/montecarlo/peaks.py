@@ -41,6 +41,7 @@ from simcore.integrate.lanes import lane_breakpoints, rk4_peaks_lanes
 from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.run import CHUNK_STEPS, RawTrace, StepGridError, check_grid, output_grid
 from simcore.model.compile import CompiledModel, interval_slopes
+from simcore.model.system import SystemSamples, system_samples
 from simcore.model.layout import A_SIZE
 from simcore.scenario import Scenario
 from simcore.traces import CaseTrace, build_traces
@@ -196,21 +197,56 @@ def _lane_key(model: CompiledModel) -> tuple:
             gq.shape, hq.shape, eq.shape, np.shape(model.x0))
 
 
-def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap) -> list[dict[str, Peak] | None]:
+def _samples_key(model: CompiledModel, samples: SystemSamples) -> tuple:
+    """`_lane_key` of a model whose tables would come from `samples` (the pattern fixes the
+    tables' shapes)."""
+    return ("samples", model.t0, model.t1, samples.t.tobytes(), model.layout.tobytes(), samples.rows.tobytes(),
+            model.params.tobytes(), np.shape(model.x0))
+
+
+def _lane_samples(model: CompiledModel, pattern) -> SystemSamples | None:
+    """The exact samples of the model's system (system.system_samples on its grid) when the
+    lanes can take it from them: a case `pattern` with a generated lanes kernel, and tables
+    not yet formed (a dispersed run's: its compact tables are then formed from the samples,
+    generated_lanes.lane_tables, and its full tables never are); else None."""
+    if (pattern is None or generated.mode() == "generic" or not generated_lanes.supports(pattern)
+            or model.grid_t is None or "system" in model.__dict__):
+        return None
+    return system_samples(model.t_nodes, model.table, model.slope, model.layout, model.params, model.grid_t)
+
+
+def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap, pattern=None
+                ) -> list[dict[str, Peak] | None]:
     """`case_peaks` of each of `models` (dispersed models of one case, `smap` its plan), the
     runs that share their grid, layout, rows and parameters (`_lane_key`) integrated together
     by `rk4_peaks_lanes` in the full path's pieces (CHUNK_STEPS); the rest, and every lane
-    that blew up or left a limit there, by `case_peaks` (None: the full path must run it)."""
+    that blew up or left a limit there, by `case_peaks` (None: the full path must run it).
+    pattern: the case's (generated.Pattern of its undispersed model), or None; the models
+    whose system tables are not formed yet and which it covers run from their exact samples
+    (`_lane_samples`, `generated.covers_samples`), the same bits without the full tables."""
     out: list[dict[str, Peak] | None] = [None] * len(models)
     groups: dict[tuple, list[int]] = {}
+    samples: list[SystemSamples | None] = [None] * len(models)
     single = []
     for i, m in enumerate(models):
-        if not smap.supported or m.t1 <= m.t0 or not np.isnan(m.system.singular_at):
+        if not smap.supported or m.t1 <= m.t0:
+            single.append(i)
+            continue
+        s = _lane_samples(m, pattern)
+        if s is not None:
+            if np.isnan(s.singular_at) and generated.covers_samples(pattern, m, s):
+                samples[i] = s
+                groups.setdefault(_samples_key(m, s), []).append(i)
+            else:
+                single.append(i)
+        elif not np.isnan(m.system.singular_at):
             single.append(i)
         else:
             groups.setdefault(_lane_key(m), []).append(i)
     for members in groups.values():
-        kernel = lanes_kernel([models[i] for i in members]) if len(members) > 1 else False
+        ms = [models[i] for i in members]
+        from_samples = samples[members[0]] is not None
+        kernel = lanes_kernel(ms, pattern if from_samples else None) if len(members) > 1 else False
         if kernel is False:
             single += members
             continue
@@ -218,7 +254,7 @@ def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
             check_grid(models[members[0]], scenario.integrator, scenario.output_rate_hz)
         except StepGridError:
             continue  # case_peaks would return None for each of them
-        found, _ = lanes_group(scenario, [models[i] for i in members], smap, kernel)
+        found, _ = lanes_group(scenario, ms, smap, kernel, [samples[i] for i in members] if from_samples else None)
         for i, f in zip(members, found):
             out[i] = f
             if f is None:
@@ -228,16 +264,17 @@ def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
     return out
 
 
-def lanes_kernel(models: list[CompiledModel]):
+def lanes_kernel(models: list[CompiledModel], pattern=None):
     """How `lanes_group` runs these models of one case: (generated module, pattern) of the
     generated lanes kernel (integrate/generated_lanes.py: a supported pattern covering every
-    model, at most LANE_STRIDE of them), None for `rk4_peaks_lanes` (SIMCORE_KERNELS=generic),
-    or False when neither pays and the runs go one by one (`case_peaks`)."""
+    model, at most LANE_STRIDE of them; `pattern`: that pattern, known to cover them, else
+    the first model's), None for `rk4_peaks_lanes` (SIMCORE_KERNELS=generic), or False when
+    neither pays and the runs go one by one (`case_peaks`)."""
     if generated.mode() == "generic":
         return None
-    p = generated.cached_pattern(models[0])
+    p = pattern or generated.cached_pattern(models[0])
     if (not generated_lanes.supports(p) or len(models) > generated_lanes.LANE_STRIDE
-            or not all(generated.covers(p, m) for m in models[1:])):
+            or (pattern is None and not all(generated.covers(p, m) for m in models[1:]))):
         return False
     try:
         return generated.kernels(p), p
@@ -254,21 +291,23 @@ laned_outputs = [0]
 (the others lane by lane): a diagnostic."""
 
 
-def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap, kernel=None
+def lanes_group(scenario: Scenario, models: list[CompiledModel], smap: SignalMap, kernel=None, samples=None
                 ) -> tuple[list[dict[str, Peak] | None], np.ndarray]:
     """(the peaks of each, None for a lane that stopped; each lane's status, integrate.common /
     peaks codes) of compatible models (`_lane_key`, a grid the step tiles) by the generated
     lanes kernel of their pattern, or `rk4_peaks_lanes` when there is none (`lanes_kernel`;
-    `kernel`: its answer when known)."""
+    `kernel`: its answer when known; samples: each model's system.SystemSamples when the
+    lanes' tables are formed from them, `lanes_peaks`)."""
     jit_cache.ensure_consistent_once()
     integ, first = scenario.integrator, models[0]
     n_out, every, _ = output_grid(first, integ, scenario.output_rate_hz)
     nl, n = len(models), len(smap.names)
     gen = lanes_kernel(models) if kernel is None else kernel
-    tg, rows = first.system.t, first.system.rows
     if gen:
-        gcs, hcs, gcl, hcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer)
+        tg = samples[0].t if samples else first.system.t
+        gcs, hcs, gcl, hcl, eq = generated_lanes.lane_tables(models, gen[1], _buffer, samples)
     else:
+        tg, rows = first.system.t, first.system.rows
         arrays = [m.system.kernel_arrays() for m in models]
         gq, hq, eq = (_stacked([a[k] for a in arrays], f"table{k}") for k in (1, 2, 3))
     nw = np.array([m.wind_t.size for m in models], dtype=np.int64)
