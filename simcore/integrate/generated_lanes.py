@@ -299,10 +299,12 @@ def lanes_interp1(gcl, ig, s, ga):
 
 
 @njit(**LEAF)
-def lanes_observe(t, nl, status, X, DX, AUX, nx, ptr, index, coef, ref, lim, best, val, tim, S, HIT, OVER):
+def lanes_observe(t, nl, status, X, DX, AUX, nx, ptr, index, coef, ref, lim, BEST, VAL, TIM, S, HIT, OVER):
     """`peaks.observe` of every lane still OK at time t (s), from its states X, slopes DX and
-    outputs AUX (lanes-last), term by term in observe's order (the same bits); OVER[l]: lane l
-    has a bounded signal outside its limit. S and HIT (signals * LANES) are scratch."""
+    outputs AUX, into its running peaks BEST, VAL, TIM (all lanes-last), term by term in
+    observe's order and with its comparisons (the same bits; the updates written as selects,
+    so the loops over the lanes vectorise); OVER[l]: lane l has a bounded signal outside its
+    limit. S and HIT (signals * LANES) are scratch."""
     n = ref.shape[0]
     for l in range(nl):
         OVER[l] = False
@@ -324,20 +326,33 @@ def lanes_observe(t, nl, status, X, DX, AUX, nx, ptr, index, coef, ref, lim, bes
             for l in range(nl):
                 OVER[l] = OVER[l] or not (abs(S[i * LANES + l]) <= lim[i])
     for i in range(n):
-        for l in range(nl):
-            HIT[i * LANES + l] = False
         if ref[i] == i:
             for l in range(nl):
-                a, b = abs(S[i * LANES + l]), best[l, i]
-                if status[l] == OK and (a > b or (a != a and b == b)):  # numpy argmax: first largest, first NaN
-                    best[l, i] = a
-                    HIT[i * LANES + l] = True
+                a, b = abs(S[i * LANES + l]), BEST[i * LANES + l]
+                hit = (status[l] == OK) & ((a > b) | ((a != a) & (b == b)))  # numpy argmax: first largest, first NaN
+                BEST[i * LANES + l] = a if hit else b
+                HIT[i * LANES + l] = hit
+        else:
+            for l in range(nl):
+                HIT[i * LANES + l] = False
     for i in range(n):
         r = ref[i]
         for l in range(nl):
-            if HIT[r * LANES + l]:
-                val[l, i] = S[i * LANES + l]
-                tim[l, i] = t
+            hit = HIT[r * LANES + l]
+            VAL[i * LANES + l] = S[i * LANES + l] if hit else VAL[i * LANES + l]
+            TIM[i * LANES + l] = t if hit else TIM[i * LANES + l]
+
+
+@njit(**LEAF)
+def peaks_lanes_last(nl, best, val, tim, BEST, VAL, TIM, into):
+    """The running peaks best, val, tim (lanes, signals) into the lanes-last BEST, VAL, TIM
+    (signals * LANES) if `into`, else back."""
+    for i in range(best.shape[1]):
+        for l in range(nl):
+            if into:
+                BEST[i * LANES + l], VAL[i * LANES + l], TIM[i * LANES + l] = best[l, i], val[l, i], tim[l, i]
+            else:
+                best[l, i], val[l, i], tim[l, i] = BEST[i * LANES + l], VAL[i * LANES + l], TIM[i * LANES + l]
 
 
 {outputs}
@@ -345,15 +360,23 @@ def lanes_observe(t, nl, status, X, DX, AUX, nx, ptr, index, coef, ref, lim, bes
 
 @njit(**LEAF)
 def lanes_output(t, l, ig, iw, X, G, xl, dxl, auxl, gl, el, tg, gcs, hcs, eq, wt, wv, nw, layout, params, look, ptr,
-                 index, coef, ref, lim, best, val, tim, s, hit):
+                 index, coef, ref, lim, BEST, VAL, TIM, pk, s, hit):
     """Lane l's `output` at t (s) on grid piece ig, wind interval iw, then its `observe` if
-    `look`; G's lane l left holding the system at t, as the single run's. True if a bounded
-    signal left its limit."""
+    `look` (its running peaks taken from the lanes-last BEST, VAL, TIM through pk (3 x
+    signals) and put back); G's lane l left holding the system at t, as the single run's.
+    True if a bounded signal left its limit."""
     lane_in(l, X, G, xl, gl)
     output(t, ig, iw, xl, dxl, auxl, tg, gcs[l], hcs[l], eq[l], wt[l, :nw[l]], wv[l, :nw[l]], layout, params, gl,
            el)
     lane_out(l, X, G, xl, gl)
-    return look and observe(t, xl, dxl, auxl, ptr, index, coef, ref, lim, best[l], val[l], tim[l], s, hit)
+    if not look:
+        return False
+    for i in range(pk.shape[1]):
+        pk[0, i], pk[1, i], pk[2, i] = BEST[i * LANES + l], VAL[i * LANES + l], TIM[i * LANES + l]
+    over = observe(t, xl, dxl, auxl, ptr, index, coef, ref, lim, pk[0], pk[1], pk[2], s, hit)
+    for i in range(pk.shape[1]):
+        BEST[i * LANES + l], VAL[i * LANES + l], TIM[i * LANES + l] = pk[0, i], pk[1, i], pk[2, i]
+    return over
 
 
 @njit(cache=True, nogil=True)
@@ -380,6 +403,9 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     gl, gl2 = np.empty(nk // L), np.empty(nk // L)
     s = np.empty(ref.shape[0])
     hit = np.zeros(ref.shape[0], dtype=np.bool_)
+    BEST, VAL, TIM = np.empty(ref.shape[0] * L), np.empty(ref.shape[0] * L), np.empty(ref.shape[0] * L)
+    pk = np.empty((3, ref.shape[0]))
+    peaks_lanes_last(nl, best, val, tim, BEST, VAL, TIM, True)
     ig, iw, ib = np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64)
     ig2, iw2, ib2 = np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64), np.empty(nl, dtype=np.int64)
     j4 = np.full(nl, -1, dtype=np.int64)  # the wind interval of each lane's last stage 4 (at t4)
@@ -396,8 +422,8 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
     n_fast = n_laned = 0
     for l in range(nl):
         if status[l] == OK and lanes_output(t0, l, ig[l], iw[l], X, G3[ia], xl, dxl, auxl, gl, el, tg, gcs, hcs,
-                                            eq, wt, wv, nw, layout, params, first, ptr, index, coef, ref, lim, best,
-                                            val, tim, s, hit):
+                                            eq, wt, wv, nw, layout, params, first, ptr, index, coef, ref, lim, BEST,
+                                            VAL, TIM, pk, s, hit):
             status[l] = EXCEEDED
             lane_freeze(l, X, n)
             n_ok -= 1
@@ -482,7 +508,7 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
         if out_now and lanes_outputs(tb, nl, status, ig, iw, X, DX, AUX, G3[ia], g4, t4g, WO, VO, YC, WR, tg, gcl,
                                      hcl, eq, wt, wv, nw, layout, tau, blim, rlim):
             n_laned += 1
-            lanes_observe(tb, nl, status, X, DX, AUX, n, ptr, index, coef, ref, lim, best, val, tim, S, HIT, OVER)
+            lanes_observe(tb, nl, status, X, DX, AUX, n, ptr, index, coef, ref, lim, BEST, VAL, TIM, S, HIT, OVER)
             for l in range(nl):
                 if status[l] == OK and OVER[l]:
                     status[l] = EXCEEDED
@@ -494,10 +520,11 @@ def peaks_lanes(tg, eq, wt, wv, nw, bps, layout, params, x0, t0, h, n_steps, out
                     continue
                 if lanes_output(tb, l, find_interval(tg, tb, ig[l]), find_interval(wt[l, :nw[l]], tb, iw[l]), X,
                                 G3[ia], xl, dxl, auxl, gl, el, tg, gcs, hcs, eq, wt, wv, nw, layout, params, True,
-                                ptr, index, coef, ref, lim, best, val, tim, s, hit):
+                                ptr, index, coef, ref, lim, BEST, VAL, TIM, pk, s, hit):
                     status[l] = EXCEEDED
                     lane_freeze(l, X, n)
                     n_ok -= 1
+    peaks_lanes_last(nl, best, val, tim, BEST, VAL, TIM, False)
     for i in range(n):
         for l in range(nl):
             x_end[i, l] = X[i * L + l]
