@@ -47,6 +47,7 @@ from simcore import jit_cache
 from simcore.integrate.generated_lanes import lanes_source, nonzero_outside
 from simcore.integrate.rk4 import RK4_B
 from simcore.model.layout import L_ACT, L_NX, L_OACT, L_PEN
+from simcore.model.system import LANES as ROW_LANES
 
 DIR_ENV = "SIMCORE_KERNEL_DIR"
 """Environment variable naming the directory of the generated modules (default: `kernel_dir`)."""
@@ -149,12 +150,10 @@ def covers_samples(pattern: Pattern, model, samples) -> bool:
     and H zero off the pattern's entries (zero samples give zero pieces). A sample whose
     pieces all round to zero would be refused here and accepted by `covers`: that run then
     takes the single-run path, with the same result."""
-    from simcore.model.system import LANES
-
     lay = model.layout
     s = samples
     nd = s.dense.size
-    if ((int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), s.g_nodes.shape[1], nd + (-nd % LANES),
+    if ((int(lay[L_NX]), int(lay[L_OACT]), int(lay[L_ACT]), int(lay[L_PEN]), s.g_nodes.shape[1], nd + (-nd % ROW_LANES),
          s.e_nodes.shape[1]) != (pattern.nx, pattern.oact, pattern.order, pattern.pen, pattern.nz, pattern.nd, pattern.ne)
             or not np.array_equal(s.rows, pattern.rows)):
         return False

@@ -41,8 +41,8 @@ from simcore.integrate.lanes import lane_breakpoints, rk4_peaks_lanes
 from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.run import CHUNK_STEPS, RawTrace, StepGridError, check_grid, output_grid
 from simcore.model.compile import CompiledModel, interval_slopes
-from simcore.model.system import SystemSamples, system_samples
 from simcore.model.layout import A_SIZE
+from simcore.model.system import SystemSamples, system_samples
 from simcore.scenario import Scenario
 from simcore.traces import CaseTrace, build_traces
 
