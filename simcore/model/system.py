@@ -42,6 +42,7 @@ The last node's entries hold its values with zero slopes.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -371,7 +372,7 @@ class SystemSamples:
     rows: np.ndarray
     singular_at: float = np.nan
 
-    @property
+    @cached_property
     def dense(self) -> np.ndarray:
         """The rows of G formed by the product (entry k of the dense product: row dense[k])."""
         return np.flatnonzero(self.rows[self.rows.size - self.g_nodes.shape[2]:] >= 0)
