@@ -42,7 +42,7 @@ from simcore.integrate.peaks import rk4_peaks
 from simcore.integrate.run import CHUNK_STEPS, RawTrace, StepGridError, check_grid, output_grid
 from simcore.model.compile import CompiledModel, interval_slopes
 from simcore.model.layout import A_SIZE
-from simcore.model.system import SystemSamples, system_samples
+from simcore.model.system import SystemSamples, system_samples, system_tables
 from simcore.scenario import Scenario
 from simcore.traces import CaseTrace, build_traces
 
@@ -237,7 +237,8 @@ def lanes_peaks(scenario: Scenario, models: list[CompiledModel], smap: SignalMap
             if np.isnan(s.singular_at) and generated.covers_samples(pattern, m, s):
                 samples[i] = s
                 groups.setdefault(_samples_key(m, s), []).append(i)
-            else:
+            else:  # the single-run path forms its tables from these samples, not anew
+                m.__dict__["system"] = system_tables(s)
                 single.append(i)
         elif not np.isnan(m.system.singular_at):
             single.append(i)
