@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -36,10 +37,33 @@ def make_scenario(tmp_path):
     return make
 
 
-@pytest.fixture(autouse=True)
-def _kernel_choice(request, monkeypatch):
+_SESSION_KERNELS = os.environ.get("SIMCORE_KERNELS")
+
+
+def _generic_unless_marked(node, monkeypatch) -> None:
     """Tests run the generic RK4 kernels unless marked `generated_kernels`: the generated ones
     (simcore/integrate/generated.py) equal them bit for bit (tests/test_generated.py), and each
-    model pattern they meet would cost a compilation of several seconds."""
-    if request.node.get_closest_marker("generated_kernels") is None:
+    model pattern they meet would cost a compilation of several seconds. A marked test runs
+    with the choice the session was started with (unset: "auto")."""
+    if node.get_closest_marker("generated_kernels") is None:
         monkeypatch.setenv("SIMCORE_KERNELS", "generic")
+    elif _SESSION_KERNELS is None:
+        monkeypatch.delenv("SIMCORE_KERNELS", raising=False)
+    else:
+        monkeypatch.setenv("SIMCORE_KERNELS", _SESSION_KERNELS)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _module_kernel_choice(request):
+    """The kernel choice of the module's marker for its module-scoped fixtures, which are set up
+    before any test's own fixtures (a study run in one would otherwise compile the generated
+    kernels of every case it meets)."""
+    with pytest.MonkeyPatch.context() as mp:
+        _generic_unless_marked(request.node, mp)
+        yield
+
+
+@pytest.fixture(autouse=True)
+def _kernel_choice(request, monkeypatch):
+    """The kernel choice of the test's own marker (module or function)."""
+    _generic_unless_marked(request.node, monkeypatch)
