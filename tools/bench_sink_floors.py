@@ -1,10 +1,10 @@
 """Benchmark: what the sinks' required content alone costs, against the simulation, side by side.
 
-The target "each sink no slower than the simulation" (tools/bench_sinks.py) meets the
-formats' own requirements. This measures, alternately with the simulation of the default
-scenario's four cases (median of --repeat rounds), files that hold only part of a run file,
-each written as the sinks write theirs (in memory, then atomically: temporary name, fsync,
-rename, directory fsync):
+Whether the target "each sink no slower than the simulation" (tools/bench_sinks.py) can be
+met while the files hold what their formats require: this measures, alternately with the
+simulation of the default scenario's four cases (median of --repeat rounds), files that
+hold only part of a run file, each written as the sinks write theirs (in memory, then
+atomically: temporary name, fsync, rename, directory fsync):
 
 HDF5 (docs/hdf5_layout.md):
   * `hdf5 per-signal floor`: only what the per-signal layout requires of each signal - one
@@ -47,18 +47,7 @@ from simcore.sinks import hdf5, rerun_sink  # noqa: E402
 from simcore.sinks.atomic import atomic_path  # noqa: E402
 
 
-def _write_image(path: Path, build) -> int:
-    """Build an HDF5 file in memory with `build(file)` and write its image atomically; bytes."""
-    with h5py.File(path.name, "w", driver="core", backing_store=False) as f:
-        build(f)
-        f.flush()
-        image = f.id.get_file_image()
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        fh.write(image)
-    return len(image)
-
-
-def hdf5_per_signal_floor(path: Path, record: RunRecord) -> int:
+def hdf5_per_signal_floor(path: Path, record: RunRecord) -> Path:
     def build(f):
         for case, tr in record.cases.items():
             sg = f.create_group(f"cases/{case}/signals", track_order=True)
@@ -68,10 +57,10 @@ def hdf5_per_signal_floor(path: Path, record: RunRecord) -> int:
                 d = hdf5._new_dataset(sg, s.name, s.values)
                 h5ds.attach_scale(d, t, 0)
                 hdf5._new_attrs(d, {"units": s.units, "description": s.description})
-    return _write_image(path, build)
+    return hdf5.write_in_memory(path, build)
 
 
-def hdf5_matrix_per_case(path: Path, record: RunRecord) -> int:
+def hdf5_matrix_per_case(path: Path, record: RunRecord) -> Path:
     def build(f):
         text = h5py.string_dtype()
         for case, tr in record.cases.items():
@@ -82,7 +71,7 @@ def hdf5_matrix_per_case(path: Path, record: RunRecord) -> int:
             for key, values in (("names", [s.name for s in sigs]), ("units", [s.units for s in sigs]),
                                 ("descriptions", [s.description for s in sigs])):
                 d.attrs.create(key, np.array(values, dtype=object), dtype=text)
-    return _write_image(path, build)
+    return hdf5.write_in_memory(path, build)
 
 
 def _encode(record: RunRecord, with_blueprint: bool) -> bytes:

@@ -82,9 +82,14 @@ def write_run(path: Path, record: RunRecord) -> Path:
     by Python: HDF5 itself never meets a write error. (On a full disk HDF5 spews errors from
     object deallocation and can crash the interpreter at exit; Python's write raises one
     OSError ENOSPC, which simcore/sinks/atomic.py turns into a one-line error.)"""
-    path = Path(path)
+    return write_in_memory(Path(path), lambda f: _write_file(f, record))
+
+
+def write_in_memory(path: Path, build) -> Path:
+    """`build(file)` fills an HDF5 file held in memory; its image is then written to `path`
+    atomically (`write_run`); returns the path."""
     with h5py.File(path.name, "w", driver="core", backing_store=False) as f:
-        _write_file(f, record)
+        build(f)
         f.flush()
         image = f.id.get_file_image()
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
